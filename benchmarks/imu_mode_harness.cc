@@ -13,6 +13,9 @@
 //
 // usage: imu_mode_harness [--sequences 00,04,...] [--grades ideal,oxts,real,raw]
 //                         [--duration S] [--config FILE] [--json FILE]
+//                         [--imu-noise config|recording]
+// (--imu-noise recording: the estimator is told the simulated grade's noise,
+// RunOptions::imu_noise_from_recording; the real grades declare none.)
 // Needs $AVSLAM_DATA (or ../shared/data). Quote CPU time with the wall time.
 #include <chrono>
 #include <cstdlib>
@@ -105,6 +108,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> grades = {"ideal", "oxts", "real", "raw"};
   double duration = 0.0;
   std::string config_file, json_file = "imu_mode_harness.json";
+  bool recording_noise = false;  // --imu-noise recording: the simulated grade's own noise
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -121,9 +125,13 @@ int main(int argc, char** argv) {
       config_file = next();
     } else if (a == "--json") {
       json_file = next();
+    } else if (a == "--imu-noise") {
+      const std::string v = next();
+      if (v != "recording" && v != "config") throw std::runtime_error("--imu-noise must be recording or config");
+      recording_noise = v == "recording";
     } else {
       std::cerr << "usage: imu_mode_harness [--sequences 00,04] [--grades ideal,oxts,real,raw] [--duration S] "
-                   "[--config FILE] [--json FILE]\n";
+                   "[--config FILE] [--imu-noise config|recording] [--json FILE]\n";
       return 2;
     }
   }
@@ -210,6 +218,7 @@ int main(int argc, char** argv) {
         }
         avslam::RunOptions ro;
         ro.config = cfg;
+        ro.imu_noise_from_recording = recording_noise;
         const avslam::RunResult r = avslam::RunOnInput(in, ro);
         const double dr = DeadReckoningTerr(in, cfg);
         if (const char* dump = std::getenv("IMU_HARNESS_DUMP")) {

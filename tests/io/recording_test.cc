@@ -159,6 +159,43 @@ TEST(Recording, BadCalibrationIsAnErrorMissingIsNot) {
   }
 }
 
+// sim.json declares the simulated IMU (its grade's densities and turn-on bias
+// spread); ideal/real grades declare none; a bad field is named.
+TEST(Recording, SimJsonDeclaresTheImu) {
+  const std::string dir = MakeRecording("recording_simjson", 3);
+  EXPECT_FALSE(LoadRecording(dir).imu_spec.has_value());  // no sim.json: real data
+  const std::string noise =
+      R"("imu_noise": {"gyro_noise_density": 5.8e-5, "accel_noise_density": 8.3e-5, "gyro_random_walk": 5.6e-7,
+                       "accel_random_walk": 2.8e-6, "gyro_bias_sigma": 4.8e-5, "accel_bias_sigma": 4.9e-3})";
+  Write(dir + "/sim.json", R"({"options": {"imu": "oxts"}, )" + noise + "}");
+  const Recording rec = LoadRecording(dir);
+  ASSERT_TRUE(rec.imu_spec.has_value());
+  EXPECT_DOUBLE_EQ(rec.imu_spec->noise.gyro_noise_density, 5.8e-5);
+  EXPECT_DOUBLE_EQ(rec.imu_spec->noise.accel_random_walk, 2.8e-6);
+  EXPECT_DOUBLE_EQ(rec.imu_spec->gyro_bias_sigma, 4.8e-5);
+  EXPECT_DOUBLE_EQ(rec.imu_spec->accel_bias_sigma, 4.9e-3);
+  EXPECT_EQ(rec.imu_spec->sample_model, "instant");
+  EXPECT_EQ(rec.imu_spec->source, "simulated oxts grade");
+  Write(dir + "/sim.json", R"({"options": {"imu": "real"}, "imu_noise": {"gyro_noise_density": 0}})");
+  EXPECT_FALSE(LoadRecording(dir).imu_spec.has_value());
+  auto field_of = [&](const std::string& text) {
+    Write(dir + "/sim.json", text);
+    try {
+      LoadRecording(dir);
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), dir + "/sim.json");
+      return e.field();
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(field_of(R"({"options": {"imu": "oxts"}})"), "imu_noise");
+  EXPECT_EQ(field_of(R"({"options": {}})"), "options.imu");
+  std::string bad = noise;
+  bad.replace(bad.find("8.3e-5"), 6, "-1.0e0");
+  EXPECT_EQ(field_of(R"({"options": {"imu": "mems"}, )" + bad + "}"), "imu_noise.accel_noise_density");
+  EXPECT_EQ(field_of("{not json"), "");
+}
+
 TEST(Recording, NotARecording) {
   const std::string dir = test::ScratchDir("recording_empty");
   EXPECT_THAT(

@@ -23,6 +23,8 @@ check "bench zero dropout" 2 "$avslam" bench --dropout 0
 check "bench bad depth" 2 "$avslam" bench --depth sonar
 check "bench positional" 2 "$avslam" bench 04
 expect_text "bench positional" "unexpected argument '04'"
+check "bench bad --imu-noise" 2 "$avslam" bench --imu-noise datasheet
+expect_text "bench bad --imu-noise" "--imu-noise must be config or recording"
 # Output paths are checked before any work.
 check "bench unwritable json" 2 "$avslam" bench --sequences 04 --json "$tmp/no/such/dir/b.json"
 expect_text "bench unwritable json" "cannot create file"
@@ -48,6 +50,11 @@ if [ -d "$data/kitti_odometry/poses" ] && [ -d "$data/kitti_raw" ]; then
   check "bench too short" 0 "$avslam" bench --sequences 04 --runs imu --duration 0.5 --no-table2 --quiet --json "$tmp/s.json"
   expect_text "bench too short" "| 04 | n/a (< 100 m) |"
   json_check "bench too short json" "$tmp/s.json" "j['table1'][0]['segments'] == 0 and 't_err_pct' not in j['table1'][0]"
+  json_check "bench imu_noise default" "$tmp/s.json" "j['imu_noise'] == 'config'"
+  check "bench --imu-noise recording" 0 "$avslam" bench --sequences 04 --runs imu --duration 0.5 --no-table2 --quiet \
+    --imu-noise recording --json "$tmp/r.json"
+  expect_text "bench --imu-noise recording" "told the simulated IMU's grade"
+  json_check "bench --imu-noise recording json" "$tmp/r.json" "j['imu_noise'] == 'recording'"
 elif [ -n "${AVSLAM_REQUIRE_DATA:-}" ] && [ "${AVSLAM_REQUIRE_DATA}" != 0 ]; then
   echo "FAIL data not found at $data and AVSLAM_REQUIRE_DATA is set"; fail=1
 else

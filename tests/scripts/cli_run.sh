@@ -26,6 +26,12 @@ check "run demo" 0 "$avslam" run --duration 30 --camera-outage 12-18 --depth tru
 expect_text "run demo" "vi -> imu"
 expect_text "run demo" "imu -> vi"
 expect_text "run demo" "KITTI devkit: t_err"
+expect_text "run demo" "IMU noise: config"
+# --quiet: the outage's health warnings are not printed either.
+if grep -q "warning" "$tmp/out"; then echo "FAIL run demo --quiet printed warnings"; fail=1; fi
+json_check "run demo imu_noise" "$tmp/demo/t_summary.json" "j['imu_noise'] == 'config'"
+check "run bad --imu-noise" 2 "$avslam" run --imu-noise datasheet --out "$tmp/x.txt"
+expect_text "run bad --imu-noise" "--imu-noise must be recording or config"
 for f in t.txt t_tum.txt t_gt_kitti.txt t_summary.json t_trajectory.png t_error.png t_modes.png; do
   [ -s "$tmp/demo/$f" ] || { echo "FAIL run demo: $f missing"; fail=1; }
 done
@@ -48,6 +54,10 @@ if "$avslam" simulate --route city --route-duration 30 --seed 3 --out "$tmp/rec"
     check "run --dataset --mode $m" 0 "$avslam" run --dataset "$tmp/rec" --mode $m --quiet --format tum --out "$tmp/rec_$m.txt"
     [ -s "$tmp/rec_${m}_kitti.txt" ] || { echo "FAIL run --dataset $m: no KITTI file"; fail=1; }
   done
+  # The folder's sim.json declares the IMU; --imu-noise recording uses it.
+  json_check "run --dataset imu_noise" "$tmp/rec_imu_summary.json" "j['imu_noise'] == 'config'"
+  check "run --dataset --imu-noise recording" 0 "$avslam" run --dataset "$tmp/rec" --mode imu --imu-noise recording --quiet --out "$tmp/rec_sim.txt"
+  json_check "run --dataset --imu-noise recording" "$tmp/rec_sim_summary.json" "j['imu_noise'] == 'simulated oxts grade'"
 else
   echo "FAIL simulate for the recording test"; fail=1
 fi

@@ -27,7 +27,7 @@ int RunBenchCmd(const std::vector<std::string>& argv) {
   const avslam::cli::Args args("bench", argv,
                                {{"quick", false}, {"json", true}, {"markdown", true}, {"sequences", true},
                                 {"runs", true}, {"duration", true}, {"dropout", true}, {"jobs", true}, {"depth", true},
-                                {"no-table2", false}, {"quiet", false}});
+                                {"no-table2", false}, {"quiet", false}, {"imu-noise", true}});
   args.RejectPositional();
   avslam::BenchOptions o = args.Has("quick") ? avslam::QuickBenchOptions() : avslam::BenchOptions();
   if (args.Has("sequences")) o.sequences = SplitList(args.Get("sequences"));
@@ -53,6 +53,10 @@ int RunBenchCmd(const std::vector<std::string>& argv) {
   if (depth != "lidar" && depth != "truth") throw UsageError("bench: --depth must be lidar or truth");
   o.depth = depth == "lidar" ? avslam::DepthSource::kLidar : avslam::DepthSource::kTruth;
   if (args.Has("no-table2")) o.table2 = false;
+  const std::string imu_noise = args.Get("imu-noise", "config");
+  if (imu_noise != "config" && imu_noise != "recording")
+    throw avslam::cli::UsageError("bench: --imu-noise must be config or recording");
+  o.imu_noise_from_recording = imu_noise == "recording";
   const bool quiet = args.Has("quiet");
   avslam::cli::Progress bar("runs", !quiet && avslam::cli::StderrIsTerminal());
   if (bar.enabled()) {
@@ -109,6 +113,8 @@ const avslam::cli::Registrar kRegistrar({
     "  --jobs N         sequences in parallel (default 0 = one per core)\n"
     "  --depth D        lidar (simulated scans + association, default) or truth (+ noise)\n"
     "  --no-table2      skip Table 2\n"
+    "  --imu-noise N    config (default) | recording: the estimator is told the simulated\n"
+    "                   IMU's grade (avslam run --imu-noise)\n"
     "  --json FILE      every figure as JSON;  --markdown FILE  the tables (both\n"
     "                   rewritten after every finished run: a stopped bench leaves\n"
     "                   the runs so far)\n"

@@ -20,7 +20,7 @@ int RunRun(const std::vector<std::string>& argv) {
                                {{"dataset", true}, {"sequence", true}, {"mode", true}, {"config", true},
                                 {"batch", false}, {"frontend", true}, {"out", true}, {"format", true},
                                 {"lenient", false}, {"quiet", false}, {"depth", true}, {"camera-outage", true},
-                                {"duration", true}});
+                                {"duration", true}, {"imu-noise", true}});
   args.RejectPositional();
   const bool demo = !args.Has("dataset") && !args.Has("sequence");
   if (args.Has("dataset") && args.Has("sequence")) throw UsageError("run: give --dataset or --sequence, not both");
@@ -34,9 +34,14 @@ int RunRun(const std::vector<std::string>& argv) {
   if (frontend != "features" && frontend != "images") throw UsageError("run: --frontend must be features or images");
   const std::string depth = args.Get("depth", "lidar");
   if (depth != "lidar" && depth != "truth") throw UsageError("run: --depth must be lidar or truth");
+  const std::string imu_noise = args.Get("imu-noise", "config");
+  if (imu_noise != "recording" && imu_noise != "config")
+    throw UsageError("run: --imu-noise must be recording or config");
   const bool quiet = args.Has("quiet");
   const bool progress = !quiet && avslam::cli::StderrIsTerminal();
-  if (!quiet) {
+  if (quiet) {
+    avslam::SetLogSink(nullptr);  // --quiet: no warnings either (docs/run.md)
+  } else {
     avslam::SetLogSink([](avslam::LogLevel l, const std::string& m) {
       if (l >= avslam::LogLevel::kWarning) std::cerr << "avslam: " << m << "\n";
     });
@@ -98,6 +103,7 @@ int RunRun(const std::vector<std::string>& argv) {
   ro.config = config;
   ro.batch = args.Has("batch");
   ro.frontend_images = frontend == "images";
+  ro.imu_noise_from_recording = imu_noise == "recording";
   avslam::cli::Progress bar("frames", progress);
   if (progress) ro.progress = [&bar](size_t done, size_t total) { bar.Update(static_cast<long>(done), static_cast<long>(total)); };
   const avslam::RunResult result = avslam::RunOnInput(input, ro);
@@ -116,7 +122,8 @@ const avslam::cli::Registrar kRegistrar({
     "usage: avslam run [--dataset DIR | --sequence NN] [--mode imu|rgbd|vi|auto]\n"
     "                  [--config FILE] [--batch] [--frontend features|images]\n"
     "                  [--out FILE] [--format kitti|tum] [--depth lidar|truth]\n"
-    "                  [--camera-outage A-B] [--duration S] [--lenient] [--quiet]\n"
+    "                  [--camera-outage A-B] [--duration S] [--imu-noise recording|config]\n"
+    "                  [--lenient] [--quiet]\n"
     "\n"
     "With no arguments: simulates the built-in mixed drive (fixed seed, 120 s),\n"
     "runs mode auto with a 20 s camera outage in the middle (50-70 s), prints the\n"
@@ -137,6 +144,9 @@ const avslam::cli::Registrar kRegistrar({
     "  --depth D         simulated runs: lidar (scans + association, default) | truth\n"
     "  --camera-outage   simulated runs: no camera from A to B seconds\n"
     "  --duration S      simulated length (demo: 120 s; sequences: whole)\n"
+    "  --imu-noise N     config (default): the config's IMU noise | recording: a\n"
+    "                    simulated recording's own IMU grade (densities, turn-on\n"
+    "                    bias spread, instantaneous samples) replaces it\n"
     "  --lenient         skip bad records of the recording (counted)\n"
     "  --quiet           no progress, no warnings on stderr\n"
     "\n"

@@ -73,11 +73,13 @@ struct DepthCache {
   std::vector<std::vector<FeatureDepth>> depths;
 };
 
-BenchRow RunOne(RunInput input, const std::string& seq, const std::string& run, DepthCache* cache) {
+BenchRow RunOne(RunInput input, const std::string& seq, const std::string& run, DepthCache* cache,
+                bool imu_noise_from_recording) {
   BenchRow row;
   row.sequence = seq;
   row.run = run;
   RunOptions ro;
+  ro.imu_noise_from_recording = imu_noise_from_recording;
   // Reproducible figures on a shared machine: the iteration limit, not the
   // wall clock, ends each window solve.
   ro.config.solver.max_time_s = 1.0;
@@ -254,7 +256,8 @@ BenchReport RunBench(const BenchOptions& options) {
             on = off + options.dropout_s;
           }
           row = RunOne(InputFromSimulation(*rec, options.depth, off, on, options.seed), seq, run,
-                       real || options.depth != DepthSource::kLidar ? nullptr : &depth_cache);
+                       real || options.depth != DepthSource::kLidar ? nullptr : &depth_cache,
+                       options.imu_noise_from_recording);
           row.sim_cpu_s = sim_cpu_s;
         } catch (const std::exception& e) {
           row.sequence = seq;
@@ -300,7 +303,11 @@ std::string BenchMarkdown(const BenchReport& rep) {
   o << "oxts IMU grade, 1 px pixel noise, 2 % outliers, Lidar depths from simulated scans";
   if (rep.options.duration_s > 0) o << ", first " << std::setprecision(0) << rep.options.duration_s << " s";
   o << ". `paper` = the AV-SLAM paper's figure on real KITTI (its mean over the sequences with our figure). "
-       "imu_real = the real OXTS IMU (10 Hz). n/a = not run (yet).\n\n";
+       "imu_real = the real OXTS IMU (10 Hz). "
+    << (rep.options.imu_noise_from_recording
+            ? "The estimator is told the simulated IMU's grade (--imu-noise recording; imu_real: the config's). "
+            : "")
+    << "n/a = not run (yet).\n\n";
   o << "| seq |";
   for (const std::string& r : runs) o << " " << r << " |" << (std::isnan(PaperFigure("00", r)) ? "" : " paper |");
   o << "\n|---|";
@@ -416,6 +423,7 @@ std::string BenchMarkdown(const BenchReport& rep) {
 nlohmann::json BenchJson(const BenchReport& rep) {
   nlohmann::json j;
   j["duration_s"] = rep.options.duration_s;
+  j["imu_noise"] = rep.options.imu_noise_from_recording ? "recording" : "config";
   j["wall_s"] = rep.wall_s;
   j["cpu_s"] = rep.cpu_s;
   nlohmann::json rows = nlohmann::json::array();

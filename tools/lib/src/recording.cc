@@ -1,6 +1,9 @@
 // The avslam recording loader (docs/recording-format.md) and the KITTI
 // odometry sequence loader.
+#include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "avslam/core/lie.h"
@@ -183,6 +186,46 @@ void LoadEuroc(const fs::path& mav0, const ReadOptions& options, Recording* rec)
 
 }  // namespace
 
+namespace {
+
+// The IMU a simulated recording declares: sim.json's "options"."imu" grade
+// and "imu_noise". Ideal and real grades (no noise model) declare none.
+std::optional<RecordingImuSpec> ReadSimImuSpec(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw InputError(path, 0, "", "cannot open");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(f);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, 0, "", std::string("not valid JSON: ") + e.what());
+  }
+  const auto opt = j.find("options");
+  if (opt == j.end() || !opt->is_object() || !opt->contains("imu") || !(*opt)["imu"].is_string())
+    throw InputError(path, 0, "options.imu", "missing or not a string");
+  const std::string grade = (*opt)["imu"].get<std::string>();
+  if (grade == "ideal" || grade == "real") return std::nullopt;
+  const auto nz = j.find("imu_noise");
+  if (nz == j.end() || !nz->is_object()) throw InputError(path, 0, "imu_noise", "missing or not an object");
+  auto field = [&](const char* key) {
+    const auto it = nz->find(key);
+    if (it == nz->end() || !it->is_number() || !(it->get<double>() > 0.0) || !std::isfinite(it->get<double>()))
+      throw InputError(path, 0, std::string("imu_noise.") + key, "missing or not a positive number");
+    return it->get<double>();
+  };
+  RecordingImuSpec s;
+  s.noise.gyro_noise_density = field("gyro_noise_density");
+  s.noise.accel_noise_density = field("accel_noise_density");
+  s.noise.gyro_random_walk = field("gyro_random_walk");
+  s.noise.accel_random_walk = field("accel_random_walk");
+  s.gyro_bias_sigma = field("gyro_bias_sigma");
+  s.accel_bias_sigma = field("accel_bias_sigma");
+  s.sample_model = "instant";  // the simulator samples its spline at each stamp
+  s.source = "simulated " + grade + " grade";
+  return s;
+}
+
+}  // namespace
+
 Recording LoadRecording(const std::string& dir_in, const ReadOptions& options) {
   Recording rec;
   rec.dir = dir_in;
@@ -261,6 +304,8 @@ Recording LoadRecording(const std::string& dir_in, const ReadOptions& options) {
     rec.feature_depths = ReadFeatureDepthsCsv((gt / "feature_depths.csv").string(), options, &r);
   if (Exists(gt / "poses_kitti.txt")) rec.gt_camera_poses = ReadKittiPoses((gt / "poses_kitti.txt").string(), options, &r);
   if (Exists(gt / "poses_tum.txt")) rec.gt_poses_tum = ReadTumTrajectory((gt / "poses_tum.txt").string(), options, &r);
+
+  if (Exists(dir / "sim.json")) rec.imu_spec = ReadSimImuSpec((dir / "sim.json").string());
 
   if (!has_oxts && rec.camera.t_ns.empty() && rec.lidar.t_ns.empty())
     throw InputError(dir_in, 0, "", "no recognised sensor data (oxts/, image_00/, velodyne_points/ or mav0/)");

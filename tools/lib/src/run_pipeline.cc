@@ -49,6 +49,18 @@ RunInput InputFromSimulation(const sim::SimRecording& rec, DepthSource depth, do
   in.name = rec.options.source == sim::SimOptions::Source::kSequence ? "seq " + rec.options.sequence : "sim route";
   in.calib = rec.calibration;
   in.imu = rec.imu;
+  if (rec.options.imu == sim::ImuGrade::kOxts || rec.options.imu == sim::ImuGrade::kMems) {
+    // The simulator samples its spline at each stamp (instantaneous values)
+    // with this grade's noise and turn-on biases.
+    const sim::ImuGradeSpec g = sim::GradeSpec(rec.options.imu);
+    RecordingImuSpec spec;
+    spec.noise = g.noise;
+    spec.gyro_bias_sigma = g.gyro_bias_sigma;
+    spec.accel_bias_sigma = g.accel_bias_sigma;
+    spec.sample_model = "instant";
+    spec.source = std::string("simulated ") + sim::ImuGradeName(rec.options.imu) + " grade";
+    in.imu_spec = spec;
+  }
   const TimeNs t0 = rec.frames.empty() ? rec.start_ns : rec.frames.front().features.t_ns;
   for (const sim::SimCameraFrame& f : rec.frames) {
     const double t = DtSec(t0, f.features.t_ns);
@@ -133,6 +145,7 @@ RunInput InputFromRecording(const Recording& rec, bool use_images) {
   in.name = rec.dir;
   in.calib = rec.calib;
   in.imu = rec.imu;
+  in.imu_spec = rec.imu_spec;
   if (use_images) {
     if (rec.camera.existing == 0) throw InputError(rec.dir + "/image_00", 0, "", "no images for --frontend images");
     for (TimeNs t : rec.camera.t_ns) {
@@ -206,11 +219,23 @@ bool HasCamera(const RunInput& in) {
   return std::find(in.delivered.begin(), in.delivered.end(), true) != in.delivered.end();
 }
 
+void ApplyRecordingImuSpec(const RecordingImuSpec& spec, Config* config) {
+  config->noise.imu = spec.noise;
+  config->noise.initial_gyro_bias_sigma = spec.gyro_bias_sigma;
+  config->noise.initial_accel_bias_sigma = spec.accel_bias_sigma;
+  config->noise.imu_sample_model = spec.sample_model;
+  config->noise.Validate().ThrowIfError();
+}
+
 RunResult RunOnInput(const RunInput& in, const RunOptions& options) {
   using Clock = std::chrono::steady_clock;
   RunResult res;
   res.name = in.name;
   Config config = options.config;
+  if (options.imu_noise_from_recording && in.imu_spec) {
+    ApplyRecordingImuSpec(*in.imu_spec, &config);
+    res.imu_noise_source = in.imu_spec->source;
+  }
   if (options.batch) config.window.keep_history = true;  // SmoothBatch needs every keyframe
   Estimator est(config, in.calib);
   std::unique_ptr<FrontendPipeline> frontend;  // --frontend images with Lidar scans
@@ -328,6 +353,7 @@ RunResult RunOnInput(const RunInput& in, const RunOptions& options) {
 nlohmann::json RunResultToJson(const RunResult& r) {
   nlohmann::json j;
   j["name"] = r.name;
+  j["imu_noise"] = r.imu_noise_source;
   j["frames"] = r.t_ns.size();
   j["duration_s"] = r.data_duration_s;
   j["wall_time_s"] = r.wall_time_s;
@@ -388,6 +414,7 @@ std::string FormatRunTable(const RunResult& r) {
     << std::setprecision(2) << r.wall_time_s << " s (" << std::setprecision(1)
     << (r.wall_time_s > 0 ? r.data_duration_s / r.wall_time_s : 0.0) << "x real time), keyframes "
     << r.stats.keyframes << "\n";
+  o << "  IMU noise: " << r.imu_noise_source << "\n";
   std::vector<double> u = r.stats.update_times_s;
   if (!u.empty()) {
     std::sort(u.begin(), u.end());

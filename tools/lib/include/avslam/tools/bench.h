@@ -35,6 +35,9 @@ struct BenchOptions {
   int table2_trials = 5;
   std::string data_dir;     ///< empty = FindDataDir()
   unsigned seed = 1;
+  /// The estimator is told the simulated IMU's grade
+  /// (RunOptions::imu_noise_from_recording); imu_real declares none.
+  bool imu_noise_from_recording = false;
   /// Called when a (sequence, run) finishes: done, total, label.
   std::function<void(int, int, const std::string&)> progress;
   /// Called (serialised) after Table 2 and after each finished run with the

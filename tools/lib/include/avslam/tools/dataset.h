@@ -325,6 +325,17 @@ struct FeatureDepthTruth {
 
 /// A recording in memory. Scans and images stay on disk (LoadScan,
 /// LoadImage) until asked for.
+/// An IMU as a recording declares it (the simulator's sim.json
+/// "imu_noise"): continuous-time densities, the spread of its turn-on biases
+/// and what a sample's value stands for.
+struct RecordingImuSpec {
+  ImuNoise noise;
+  double gyro_bias_sigma = 0.0;          ///< rad/s
+  double accel_bias_sigma = 0.0;         ///< m/s^2
+  std::string sample_model = "instant";  ///< NoiseConfig::imu_sample_model
+  std::string source;                    ///< e.g. "simulated oxts grade"
+};
+
 struct Recording {
   std::string dir;
   Calibration calib;
@@ -344,6 +355,9 @@ struct Recording {
   std::vector<Eigen::Isometry3d> gt_camera_poses;  ///< T_C0_Ck per camera frame
   std::vector<StampedPose> gt_poses_tum;           ///< groundtruth/poses_tum.txt (T_W_B)
   std::string sequence;  ///< KITTI odometry sequence when loaded by LoadKittiSequence
+  /// The IMU the recording declares (a simulated recording's sim.json with a
+  /// noisy grade); none for real recordings and the ideal/real grades.
+  std::optional<RecordingImuSpec> imu_spec;
   ReadReport report;     ///< all files merged
 
   /// Reads Velodyne scan i (lidar.files[i]) in L.

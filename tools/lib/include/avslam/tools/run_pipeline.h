@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
@@ -31,6 +32,10 @@ struct SimRecording;
 struct Recording;
 
 /// One recording as time-ordered streams.
+/// Applies `spec` to the config's noise: the IMU densities, the initial
+/// bias sigmas and the sample model.
+void ApplyRecordingImuSpec(const RecordingImuSpec& spec, Config* config);
+
 struct RunInput {
   std::string name;
   Calibration calib;
@@ -54,6 +59,11 @@ struct RunInput {
   /// True state at the first frame (for `imu` mode's known start).
   bool has_initial_state = false;
   FullState initial_state;
+  /// What the recording declares about its IMU (a simulated recording: the
+  /// grade it was generated with; none for real recordings, whose noise is
+  /// the config's). RunOnInput uses it instead of the config's IMU noise
+  /// when RunOptions::imu_noise_from_recording is set.
+  std::optional<RecordingImuSpec> imu_spec;
 };
 
 /// Where Lidar depths come from for simulated recordings.
@@ -92,6 +102,12 @@ struct RunOptions {
     o.tracker.max_features = 250;
     return o;
   }();
+  /// Use the IMU noise the recording declares (RunInput::imu_spec) instead
+  /// of the config's: the estimator is told the truth about a simulated IMU
+  /// (`avslam run --imu-noise recording`). Off by default: the figures of
+  /// docs/bench.md are with the config's noise (docs/estimator.md, "IMU
+  /// noise from the recording", for what it changes).
+  bool imu_noise_from_recording = false;
   /// Called every few frames with (frames done, total).
   std::function<void(size_t, size_t)> progress;
 };
@@ -107,6 +123,9 @@ struct ModeErrorStats {
 /// What one run produced.
 struct RunResult {
   std::string name;
+  /// Where the IMU noise came from: "config" or the recording's
+  /// RecordingImuSpec::source.
+  std::string imu_noise_source = "config";
   std::vector<TimeNs> t_ns;                 ///< per frame (IMU clock)
   std::vector<Eigen::Isometry3d> T_W_B;     ///< per frame, estimate
   std::vector<EstimatorMode> modes;         ///< per frame
