@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -113,6 +114,7 @@ TEST(Config, EachValidationErrorNamesFieldValueAndConstraint) {
       {R"({"loss": {"reprojection": "tukey"}})", "loss.reprojection = tukey; must be none, huber or cauchy"},
       {R"({"noise": {"imu_sample_model": "midpoint"}})", "noise.imu_sample_model = midpoint; must be held or instant"},
       {R"({"noise": {"stationary_window_s": 0}})", "noise.stationary_window_s = 0; must be > 0"},
+      {R"({"noise": {"nonholonomic_lateral_accel_gain": -0.1}})", "noise.nonholonomic_lateral_accel_gain = -0.1; must be >= 0"},
       {R"({"loss": {"depth": "tukey"}})", "loss.depth = tukey; must be none, huber or cauchy"},
       {R"({"loss": {"reprojection_scale": 0}})", "loss.reprojection_scale = 0; must be > 0"},
       {R"({"loss": {"depth_scale": 0}})", "loss.depth_scale = 0; must be > 0"},
@@ -160,6 +162,30 @@ TEST(Config, EachValidationErrorNamesFieldValueAndConstraint) {
           << "json: " << bc.json << "\nmessage: " << e.what() << "\nexpected: " << bc.expected;
     }
   }
+}
+
+// The lateral non-holonomic sigma: constant without the gain; with it, the
+// root sum of squares with gain * lateral acceleration (|omega_z| speed).
+TEST(Config, NonholonomicLateralSigmaGrowsWithLateralAcceleration) {
+  NoiseConfig n;
+  n.nonholonomic_lateral_sigma = 0.1;
+  EXPECT_DOUBLE_EQ(n.NonholonomicLateralSigma(0.5, 20.0), 0.1);
+  n.nonholonomic_lateral_accel_gain = 0.2;
+  EXPECT_DOUBLE_EQ(n.NonholonomicLateralSigma(0.0, 20.0), 0.1);
+  EXPECT_DOUBLE_EQ(n.NonholonomicLateralSigma(-0.1, 0.0), 0.1);
+  // 0.2 s * 0.1 rad/s * 15 m/s = 0.3 m/s, with 0.1 m/s: sqrt(0.1).
+  EXPECT_NEAR(n.NonholonomicLateralSigma(-0.1, 15.0), std::sqrt(0.1), 1e-15);
+}
+
+// docs/imu_mode_true_noise.json (docs/estimator.md, "IMU noise from the
+// recording") loads, validates and sets what the table was measured with.
+TEST(Config, ImuModeTrueNoiseFileLoads) {
+  const Config c = LoadConfig(std::string(AVSLAM_SOURCE_DIR) + "/docs/imu_mode_true_noise.json");
+  EXPECT_TRUE(c.Validate().ok());
+  EXPECT_EQ(c.mode, "imu");
+  EXPECT_EQ(c.noise.nonholonomic_lateral_sigma, 0.1);
+  EXPECT_EQ(c.noise.nonholonomic_lateral_accel_gain, 0.3);
+  EXPECT_EQ(c.noise.nonholonomic_vertical_sigma, Config().noise.nonholonomic_vertical_sigma);
 }
 
 TEST(Config, LoadConfigReportsMissingFile) {

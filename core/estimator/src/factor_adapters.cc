@@ -2,6 +2,7 @@
 #include "factor_adapters.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "avslam/factors/lidar_depth_prior_factor.h"
 #include "avslam/factors/nonholonomic_factor.h"
@@ -26,13 +27,15 @@ ceres::CostFunction* MakeHostDepthCost(double depth_m, double sigma_m) {
   return new LidarDepthPriorFactor(depth_m, sigma_m);
 }
 
-ceres::CostFunction* MakeNonholonomicCost(const Calibration& calib, const NoiseConfig& noise) {
-  return NonHolonomicFactor::Create(calib.T_B_V, noise.nonholonomic_lateral_sigma, noise.nonholonomic_vertical_sigma);
+ceres::CostFunction* MakeNonholonomicCost(const Calibration& calib, const NoiseConfig& noise,
+                                          const Eigen::Vector3d& omega_B, double speed) {
+  return NonHolonomicFactor::Create(calib.T_B_V, noise.NonholonomicLateralSigma(omega_B.z(), speed),
+                                    noise.nonholonomic_vertical_sigma);
 }
 
 ceres::CostFunction* MakeNonholonomicMountCost(const Calibration& calib, const NoiseConfig& noise,
-                                               const Eigen::Vector3d& omega_B) {
-  return NonHolonomicMountFactor::Create(calib.T_B_V, noise.nonholonomic_lateral_sigma,
+                                               const Eigen::Vector3d& omega_B, double speed) {
+  return NonHolonomicMountFactor::Create(calib.T_B_V, noise.NonholonomicLateralSigma(omega_B.z(), speed),
                                          noise.nonholonomic_vertical_sigma, omega_B);
 }
 

@@ -20,12 +20,14 @@ ceres::CostFunction* MakeReprojectionCost(const Eigen::Vector2d& uv_host, const 
 ceres::CostFunction* MakeHostDepthCost(double depth_m, double sigma_m);
 /// Undistorted normalised bearing (x_n, y_n, 1) of a measured pixel.
 Eigen::Vector3d BearingOfPixel(const PinholeCamera& camera, const Eigen::Vector2d& uv);
-/// Blocks (pose 7, velocity 3): lateral and vertical vehicle-frame velocity.
-ceres::CostFunction* MakeNonholonomicCost(const Calibration& calib, const NoiseConfig& noise);
+/// Blocks (pose 7, velocity 3): lateral and vertical vehicle-frame velocity
+/// (lateral sigma from NoiseConfig::NonholonomicLateralSigma).
+ceres::CostFunction* MakeNonholonomicCost(const Calibration& calib, const NoiseConfig& noise,
+                                          const Eigen::Vector3d& omega_B, double speed);
 /// Blocks (pose 7, velocity 3, mount 3): as above with the mounting
 /// [dpitch, dyaw, dx] estimated and the lever arm of omega_B.
 ceres::CostFunction* MakeNonholonomicMountCost(const Calibration& calib, const NoiseConfig& noise,
-                                               const Eigen::Vector3d& omega_B);
+                                               const Eigen::Vector3d& omega_B, double speed);
 /// Blocks (mount 3): the zero-mean prior of the mounting (config sigmas).
 ceres::CostFunction* MakeMountPriorCost(const NoiseConfig& noise);
 /// Blocks (velocity 3): v_W / sigma.

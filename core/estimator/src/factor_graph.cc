@@ -154,11 +154,14 @@ BuildResult BuildProblem(FactorGraph& graph, const Config& config, const Calibra
       ++out.imu_factors;
     }
     if (unary && kf->nonholonomic) {
+      // The lateral sigma's speed is the current estimate's (fixed during the solve).
+      const double speed = Eigen::Map<const Eigen::Vector3d>(kf->vel.data()).norm();
       if (options.vehicle_mount) {
-        problem->AddResidualBlock(MakeNonholonomicMountCost(calib, noise, kf->omega_B), nullptr, kf->pose.data(),
-                                  kf->vel.data(), options.vehicle_mount);
+        problem->AddResidualBlock(MakeNonholonomicMountCost(calib, noise, kf->omega_B, speed), nullptr,
+                                  kf->pose.data(), kf->vel.data(), options.vehicle_mount);
       } else {
-        problem->AddResidualBlock(MakeNonholonomicCost(calib, noise), nullptr, kf->pose.data(), kf->vel.data());
+        problem->AddResidualBlock(MakeNonholonomicCost(calib, noise, kf->omega_B, speed), nullptr, kf->pose.data(),
+                                  kf->vel.data());
       }
       ++out.nonholonomic_factors;
     }

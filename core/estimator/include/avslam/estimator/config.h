@@ -85,6 +85,11 @@ struct NoiseConfig {
   /// (a turn) while a factor is applied at every 0.1 s keyframe.
   double nonholonomic_lateral_sigma = 1.0;
   double nonholonomic_vertical_sigma = 1.0;   ///< m/s, vehicle-frame z velocity (as the lateral)
+  /// s: the lateral sigma grows with the lateral acceleration |omega_z| |v|
+  /// (tyre slip in turns): sigma^2 = nonholonomic_lateral_sigma^2 +
+  /// (gain |omega_z| |v|)^2, omega_z the keyframe's mean yaw rate and |v| its
+  /// current speed estimate. 0 = a constant sigma.
+  double nonholonomic_lateral_accel_gain = 0.0;
   /// Prior sigmas of the vehicle-frame mounting estimated with the
   /// non-holonomic factors (NonHolonomicMountFactor: pitch and yaw of R_B_V,
   /// rad, and the x offset of the non-sliding point, m, about
@@ -115,6 +120,10 @@ struct NoiseConfig {
   double initial_gyro_bias_sigma = 0.01;
   double initial_accel_bias_sigma = 0.1;
   double rgbd_velocity_sigma = 1.0;  ///< m/s: constant-velocity smoothness in `rgbd` mode
+
+  /// The non-holonomic lateral sigma at yaw rate `omega_z` (rad/s) and speed
+  /// `speed` (m/s): sqrt(lateral_sigma^2 + (lateral_accel_gain |omega_z| speed)^2).
+  double NonholonomicLateralSigma(double omega_z, double speed) const;
 
   Status Validate(const std::string& prefix = "noise") const;
 };
