@@ -323,8 +323,6 @@ struct FeatureDepthTruth {
   double depth_m = 0.0;
 };
 
-/// A recording in memory. Scans and images stay on disk (LoadScan,
-/// LoadImage) until asked for.
 /// An IMU as a recording declares it (the simulator's sim.json
 /// "imu_noise"): continuous-time densities, the spread of its turn-on biases
 /// and what a sample's value stands for.
@@ -336,6 +334,8 @@ struct RecordingImuSpec {
   std::string source;                    ///< e.g. "simulated oxts grade"
 };
 
+/// A recording in memory. Scans and images stay on disk (LoadScan,
+/// LoadImage) until asked for.
 struct Recording {
   std::string dir;
   Calibration calib;

@@ -31,11 +31,11 @@ struct SimRecording;
 }
 struct Recording;
 
-/// One recording as time-ordered streams.
 /// Applies `spec` to the config's noise: the IMU densities, the initial
 /// bias sigmas and the sample model.
 void ApplyRecordingImuSpec(const RecordingImuSpec& spec, Config* config);
 
+/// One recording as time-ordered streams.
 struct RunInput {
   std::string name;
   Calibration calib;
