@@ -36,6 +36,27 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree search)
 find_package(BZip2 REQUIRED)
 find_package(Threads REQUIRED)
 
+# BLAS for CHOLMOD's supernodal factorisation (every SPARSE_NORMAL_CHOLESKY
+# solve: pose graphs, batch smoothing). Debian's Ceres links ATLAS's
+# libf77blas directly, so switching the libblas.so.3 alternative changes
+# nothing: the executables must name OpenBLAS ahead of Ceres on their link
+# line for its dgemm/dsyrk/dpotrf to be the ones bound. The serial build
+# keeps solves single-threaded and deterministic. Measured in
+# docs/pose-graphs.md (3-D pose graphs 1.3-2.6x faster).
+option(AVSLAM_OPENBLAS "Bind BLAS/LAPACK to OpenBLAS (serial) when installed" ON)
+set(AVSLAM_BLAS_LINK "")
+if(AVSLAM_OPENBLAS)
+  # libopenblas.so.0 in the default library folder is the Debian alternative
+  # (a folder of its own would put OpenBLAS's libblas.so.3 on every RPATH).
+  find_library(AVSLAM_OPENBLAS_LIBRARY NAMES libopenblas.so.0)
+  if(AVSLAM_OPENBLAS_LIBRARY)
+    set(AVSLAM_BLAS_LINK "-Wl,--push-state,--no-as-needed" ${AVSLAM_OPENBLAS_LIBRARY} "-Wl,--pop-state")
+    message(STATUS "avslam: BLAS/LAPACK from ${AVSLAM_OPENBLAS_LIBRARY}")
+  else()
+    message(STATUS "avslam: OpenBLAS (libopenblas0-serial) not found; BLAS/LAPACK as Ceres links them")
+  endif()
+endif()
+
 add_subdirectory(core)
 add_subdirectory(factors)
 add_subdirectory(frontends)

@@ -1,5 +1,5 @@
 # avslam::core depends on nothing else of ours (checked below).
-avslam_add_library(core DEPS Eigen3::Eigen Ceres::ceres nlohmann_json::nlohmann_json)
+avslam_add_library(core DEPS ${AVSLAM_BLAS_LINK} Eigen3::Eigen Ceres::ceres nlohmann_json::nlohmann_json)
 get_target_property(_core_deps avslam_core LINK_LIBRARIES)
 foreach(_d ${_core_deps})
   if(_d MATCHES "^avslam")

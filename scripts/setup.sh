@@ -21,6 +21,7 @@ PACKAGES=(
   libopencv-dev ccache
   libpcl-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libbz2-dev zlib1g-dev clang libclang-rt-14-dev
+  libopenblas0-serial
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
