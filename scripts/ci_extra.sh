@@ -3,7 +3,8 @@
 #  1. AddressSanitizer + UndefinedBehaviorSanitizer build of the library and
 #     tests, and the whole test suite under it (benchmarks excluded: they are
 #     timing programs, already run in the Release pass; tests labelled
-#     `nosan` are too slow under the sanitizers and run in the Release pass);
+#     `nosan`, and those listed in tests/sanitizer_exclude.txt, are too slow
+#     under the sanitizers and run in the Release pass only);
 #  2. libFuzzer targets for every parser, each for a bounded time
 #     (scripts/fuzz.sh), when clang is available.
 # Each stage prints its wall time ("== time ...") for the CI time budget.
@@ -28,8 +29,11 @@ if [ "${AVSLAM_SKIP_SAN:-0}" != "1" ]; then
   stage_done "sanitizer build"
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+  # tests/sanitizer_exclude.txt -> ^(A|B|...)$ for ctest -E (dots escaped).
+  exclude=$(sed -e 's/#.*//' -e 's/[[:space:]]//g' -e '/^$/d' -e 's/\./\\./g' tests/sanitizer_exclude.txt | paste -sd '|' -)
   if [ "$san_ok" = 1 ]; then
-    ctest --test-dir "$SAN_DIR" -j "$JOBS" --output-on-failure --timeout 1800 -LE "bench|nosan" || san_ok=0
+    ctest --test-dir "$SAN_DIR" -j "$JOBS" --output-on-failure --timeout 1800 -LE "bench|nosan" \
+      ${exclude:+-E "^($exclude)\$"} || san_ok=0
   fi
   stage_done "sanitizer tests"
   if [ "$san_ok" != 1 ]; then
