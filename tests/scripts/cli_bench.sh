@@ -25,6 +25,11 @@ check "bench positional" 2 "$avslam" bench 04
 expect_text "bench positional" "unexpected argument '04'"
 check "bench bad --imu-noise" 2 "$avslam" bench --imu-noise datasheet
 expect_text "bench bad --imu-noise" "--imu-noise must be config or recording"
+check "bench missing config" 2 "$avslam" bench --config "$tmp/none.json" --no-table2
+expect_text "bench missing config" "none.json"
+echo '{"window": {"size": 1}}' > "$tmp/bad_window.json"
+check "bench invalid config" 2 "$avslam" bench --config "$tmp/bad_window.json" --no-table2
+expect_text "bench invalid config" "window.size = 1; must be >= 2"
 # Output paths are checked before any work.
 check "bench unwritable json" 2 "$avslam" bench --sequences 04 --json "$tmp/no/such/dir/b.json"
 expect_text "bench unwritable json" "cannot create file"
@@ -55,6 +60,16 @@ if [ -d "$data/kitti_odometry/poses" ] && [ -d "$data/kitti_raw" ]; then
     --imu-noise recording --json "$tmp/r.json"
   expect_text "bench --imu-noise recording" "told the simulated IMU's grade"
   json_check "bench --imu-noise recording json" "$tmp/r.json" "j['imu_noise'] == 'recording'"
+  # --config reaches every run: imu mode told a 1 % wrong gravity drifts
+  # (0.1 m/s^2 over 5 s; aligned ATE 0.15 m against 0.03 m).
+  check "bench imu 5 s" 0 "$avslam" bench --sequences 04 --runs imu --duration 5 --no-table2 --quiet --json "$tmp/g0.json"
+  echo '{"noise": {"gravity": 9.71}}' > "$tmp/gravity.json"
+  check "bench --config" 0 "$avslam" bench --sequences 04 --runs imu --duration 5 --no-table2 --config "$tmp/gravity.json" \
+    --json "$tmp/g1.json"
+  expect_text "bench --config" "Configuration: $tmp/gravity.json."
+  json_check "bench --config json" "$tmp/g1.json" "j['config'].endswith('gravity.json')"
+  json_check "bench --config applied" "$tmp/g1.json" \
+    "j['table1'][0]['ate_rmse_m'] > 0.1 and j['table1'][0]['ate_rmse_m'] > 3 * json.load(open('$tmp/g0.json'))['table1'][0]['ate_rmse_m']"
 elif [ -n "${AVSLAM_REQUIRE_DATA:-}" ] && [ "${AVSLAM_REQUIRE_DATA}" != 0 ]; then
   echo "FAIL data not found at $data and AVSLAM_REQUIRE_DATA is set"; fail=1
 else

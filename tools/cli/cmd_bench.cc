@@ -27,7 +27,7 @@ int RunBenchCmd(const std::vector<std::string>& argv) {
   const avslam::cli::Args args("bench", argv,
                                {{"quick", false}, {"json", true}, {"markdown", true}, {"sequences", true},
                                 {"runs", true}, {"duration", true}, {"dropout", true}, {"jobs", true}, {"depth", true},
-                                {"no-table2", false}, {"quiet", false}, {"imu-noise", true}});
+                                {"no-table2", false}, {"quiet", false}, {"imu-noise", true}, {"config", true}});
   args.RejectPositional();
   avslam::BenchOptions o = args.Has("quick") ? avslam::QuickBenchOptions() : avslam::BenchOptions();
   if (args.Has("sequences")) o.sequences = SplitList(args.Get("sequences"));
@@ -57,6 +57,10 @@ int RunBenchCmd(const std::vector<std::string>& argv) {
   if (imu_noise != "config" && imu_noise != "recording")
     throw avslam::cli::UsageError("bench: --imu-noise must be config or recording");
   o.imu_noise_from_recording = imu_noise == "recording";
+  if (args.Has("config")) {
+    o.config_file = args.Get("config");
+    o.base_config = avslam::LoadConfig(o.config_file);
+  }
   const bool quiet = args.Has("quiet");
   avslam::cli::Progress bar("runs", !quiet && avslam::cli::StderrIsTerminal());
   if (bar.enabled()) {
@@ -90,7 +94,7 @@ int RunBenchCmd(const std::vector<std::string>& argv) {
 const avslam::cli::Registrar kRegistrar({
     "bench",
     "the AV-SLAM paper's tables end to end (t_err per mode and sequence, init errors)",
-    "usage: avslam bench [--quick] [--json FILE] [--markdown FILE] [--sequences 00,04,...]\n"
+    "usage: avslam bench [--quick] [--json FILE] [--markdown FILE] [--sequences 00,04,...] [--config FILE]\n"
     "                    [--runs imu,rgbd,vi:agi,...] [--duration S] [--dropout S] [--jobs N]\n"
     "                    [--depth lidar|truth] [--no-table2] [--quiet]\n"
     "\n"
@@ -113,6 +117,8 @@ const avslam::cli::Registrar kRegistrar({
     "  --jobs N         sequences in parallel (default 0 = one per core)\n"
     "  --depth D        lidar (simulated scans + association, default) or truth (+ noise)\n"
     "  --no-table2      skip Table 2\n"
+    "  --config FILE    every run starts from this estimator configuration (avslam run\n"
+    "                   --config; each run then sets its mode and initialiser)\n"
     "  --imu-noise N    config (default) | recording: the estimator is told the simulated\n"
     "                   IMU's grade (avslam run --imu-noise)\n"
     "  --json FILE      every figure as JSON;  --markdown FILE  the tables (both\n"

@@ -74,12 +74,13 @@ struct DepthCache {
 };
 
 BenchRow RunOne(RunInput input, const std::string& seq, const std::string& run, DepthCache* cache,
-                bool imu_noise_from_recording) {
+                const BenchOptions& options) {
   BenchRow row;
   row.sequence = seq;
   row.run = run;
   RunOptions ro;
-  ro.imu_noise_from_recording = imu_noise_from_recording;
+  ro.config = options.base_config;
+  ro.imu_noise_from_recording = options.imu_noise_from_recording;
   // Reproducible figures on a shared machine: the iteration limit, not the
   // wall clock, ends each window solve.
   ro.config.solver.max_time_s = 1.0;
@@ -256,8 +257,7 @@ BenchReport RunBench(const BenchOptions& options) {
             on = off + options.dropout_s;
           }
           row = RunOne(InputFromSimulation(*rec, options.depth, off, on, options.seed), seq, run,
-                       real || options.depth != DepthSource::kLidar ? nullptr : &depth_cache,
-                       options.imu_noise_from_recording);
+                       real || options.depth != DepthSource::kLidar ? nullptr : &depth_cache, options);
           row.sim_cpu_s = sim_cpu_s;
         } catch (const std::exception& e) {
           row.sequence = seq;
@@ -307,6 +307,7 @@ std::string BenchMarkdown(const BenchReport& rep) {
     << (rep.options.imu_noise_from_recording
             ? "The estimator is told the simulated IMU's grade (--imu-noise recording; imu_real: the config's). "
             : "")
+    << (rep.options.config_file.empty() ? "" : "Configuration: " + rep.options.config_file + ". ")
     << "n/a = not run (yet).\n\n";
   o << "| seq |";
   for (const std::string& r : runs) o << " " << r << " |" << (std::isnan(PaperFigure("00", r)) ? "" : " paper |");
@@ -424,6 +425,7 @@ nlohmann::json BenchJson(const BenchReport& rep) {
   nlohmann::json j;
   j["duration_s"] = rep.options.duration_s;
   j["imu_noise"] = rep.options.imu_noise_from_recording ? "recording" : "config";
+  j["config"] = rep.options.config_file;
   j["wall_s"] = rep.wall_s;
   j["cpu_s"] = rep.cpu_s;
   nlohmann::json rows = nlohmann::json::array();

@@ -38,6 +38,11 @@ struct BenchOptions {
   /// The estimator is told the simulated IMU's grade
   /// (RunOptions::imu_noise_from_recording); imu_real declares none.
   bool imu_noise_from_recording = false;
+  /// Every run starts from this configuration (avslam bench --config), then
+  /// takes its mode and initialiser; the bench's solver.max_time_s = 1 s
+  /// still applies (the iteration limit, not the clock, ends each solve).
+  Config base_config;
+  std::string config_file;  ///< where base_config came from ("" = defaults), for the report
   /// Called when a (sequence, run) finishes: done, total, label.
   std::function<void(int, int, const std::string&)> progress;
   /// Called (serialised) after Table 2 and after each finished run with the
