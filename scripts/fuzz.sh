@@ -2,6 +2,7 @@
 # Builds the parser fuzz targets (clang, libFuzzer, ASan + UBSan) and runs
 # each for a bounded time with a seed corpus from the bundled data.
 #   AVSLAM_FUZZ_SECONDS  seconds per target (default 30)
+#   AVSLAM_FUZZ_JOBS     targets run at once (default: cores)
 #   AVSLAM_FUZZ_BUILD_DIR  build folder (default build-fuzz)
 #   AVSLAM_FUZZ_TARGETS  space-separated subset (default: all)
 # Exit 0 when every target ran clean; 1 on a crash (the input is kept under
@@ -70,16 +71,15 @@ python3 -c "import struct,sys; sys.stdout.buffer.write(b''.join(struct.pack('<4f
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 targets=${AVSLAM_FUZZ_TARGETS:-fuzz_oxts fuzz_kitti_calib fuzz_kitti_poses fuzz_tum fuzz_euroc fuzz_velodyne fuzz_json_config fuzz_estimator_config}
-fail=0
-for t in $targets; do
-  exe="$BUILD/tests/fuzz/$t"
-  reg="$SRC/tests/fuzz/regressions/$t"
+# The targets run side by side, one per core; each prints its lines when done.
+run_target() {  # run_target TARGET -> exit 0 / 1, report on stdout
+  local t=$1 exe="$BUILD/tests/fuzz/$1" reg="$SRC/tests/fuzz/regressions/$1" rc=0
   if [ -d "$reg" ] && [ -n "$(ls -A "$reg")" ]; then
     echo "== $t: regression inputs"
-    "$exe" "$reg"/* >"$BUILD/$t.regress.log" 2>&1 || { echo "FAIL $t regression"; tail -30 "$BUILD/$t.regress.log"; fail=1; }
+    "$exe" "$reg"/* >"$BUILD/$t.regress.log" 2>&1 || { echo "FAIL $t regression"; tail -30 "$BUILD/$t.regress.log"; rc=1; }
   fi
   mkdir -p "$BUILD/crashes/$t"
-  dict=()  # tests/fuzz/<target>.dict: the format's keywords, when there is one
+  local dict=()  # tests/fuzz/<target>.dict: the format's keywords, when there is one
   if [ -f "$SRC/tests/fuzz/$t.dict" ]; then dict=(-dict="$SRC/tests/fuzz/$t.dict"); fi
   echo "== $t: ${SECONDS_EACH} s"
   if "$exe" "${dict[@]}" -max_total_time="$SECONDS_EACH" -max_len=8192 -timeout=10 -rss_limit_mb=2048 \
@@ -88,7 +88,22 @@ for t in $targets; do
   else
     echo "FAIL $t: crash input kept in $BUILD/crashes/$t/"
     tail -40 "$BUILD/$t.log"
-    fail=1
+    rc=1
   fi
+  return $rc
+}
+JOBS=${AVSLAM_FUZZ_JOBS:-$(nproc)}
+pids=()
+names=()
+for t in $targets; do
+  while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do sleep 1; done
+  run_target "$t" >"$BUILD/$t.report" 2>&1 &
+  pids+=($!)
+  names+=("$t")
+done
+fail=0
+for i in "${!pids[@]}"; do
+  wait "${pids[$i]}" || fail=1
+  cat "$BUILD/${names[$i]}.report"
 done
 exit $fail
