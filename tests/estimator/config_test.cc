@@ -188,6 +188,16 @@ TEST(Config, ImuModeTrueNoiseFileLoads) {
   EXPECT_EQ(c.noise.nonholonomic_vertical_sigma, Config().noise.nonholonomic_vertical_sigma);
 }
 
+// The configuration of docs/estimator.md's bench "B" (docs/vi_true_noise.json).
+TEST(Config, ViTrueNoiseFileLoads) {
+  const Config c = LoadConfig(std::string(AVSLAM_SOURCE_DIR) + "/docs/vi_true_noise.json");
+  EXPECT_TRUE(c.Validate().ok());
+  EXPECT_EQ(c.mode, Config().mode);  // the bench sets each run's mode
+  EXPECT_EQ(c.solver.max_iterations, 30);
+  EXPECT_EQ(c.noise.nonholonomic_lateral_sigma, 0.1);
+  EXPECT_EQ(c.noise.nonholonomic_lateral_accel_gain, 0.3);
+}
+
 TEST(Config, LoadConfigReportsMissingFile) {
   EXPECT_THROW(LoadConfig("/nonexistent/avslam.json"), InputError);
 }
