@@ -42,7 +42,7 @@ find_package(Threads REQUIRED)
 # nothing: the executables must name OpenBLAS ahead of Ceres on their link
 # line for its dgemm/dsyrk/dpotrf to be the ones bound. The serial build
 # keeps solves single-threaded and deterministic. Measured in
-# docs/pose-graphs.md (3-D pose graphs 1.3-2.6x faster).
+# docs/pose-graphs.md (3-D pose graphs and city10000 1.1-1.6x faster).
 option(AVSLAM_OPENBLAS "Bind BLAS/LAPACK to OpenBLAS (serial) when installed" ON)
 set(AVSLAM_BLAS_LINK "")
 if(AVSLAM_OPENBLAS)
