@@ -10,7 +10,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <unistd.h>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -69,14 +68,6 @@ double Median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // CHOLMOD (Debian's SuiteSparse) parallelises its supernodal kernels with
-  // OpenMP, which reads OMP_NUM_THREADS when it is loaded: re-run once with
-  // one thread so the comparison with single-threaded GTSAM is fair.
-  if (std::getenv("OMP_NUM_THREADS") == nullptr) {
-    setenv("OMP_NUM_THREADS", "1", 1);
-    execv("/proc/self/exe", argv);
-    std::fprintf(stderr, "pgo_harness: cannot re-run with OMP_NUM_THREADS=1; timings use CHOLMOD's default threads\n");
-  }
   int repeat = 3;
   bool no_sesync = false;
   avslam::PoseGraphOptions options;
@@ -85,6 +76,7 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[a], "--repeat") && a + 1 < argc) repeat = std::max(1, std::atoi(argv[++a]));
     else if (!std::strcmp(argv[a], "--sparse") && a + 1 < argc) options.sparse_library = argv[++a];
     else if (!std::strcmp(argv[a], "--postordering")) options.use_postordering = true;
+    else if (!std::strcmp(argv[a], "--trust-region") && a + 1 < argc) options.initial_trust_region_radius = std::atof(argv[++a]);
     else if (!std::strcmp(argv[a], "--no-sesync")) no_sesync = true;
     else if (!std::strcmp(argv[a], "--files") && a + 1 < argc) {
       std::stringstream ss(argv[++a]);
@@ -101,7 +93,7 @@ int main(int argc, char** argv) {
               "median of %d runs\n"
               "solve_s = wall time of ceres::Solve, cpu_s = process CPU time of the solve (the verdict 'ok'\n"
               "uses cpu_s <= GTSAM/2 and chi2 <= GTSAM (1 + 1e-4); the machine is shared, so wall > cpu);\n"
-              "cpu_ref = CPU time until the LM iterate first reaches GTSAM's chi2 (1 + 1e-4); CHOLMOD on one OpenMP thread\n", repeat);
+              "cpu_ref = CPU time until the LM iterate first reaches GTSAM's chi2 (1 + 1e-4); one thread (CHOLMOD's OpenMP regions on the caller)\n", repeat);
   std::printf("%-28s %6s %6s %8s %8s %8s %8s %13s %13s %9s %4s %8s %8s %5s | %12s %12s %9s %4s\n", "file", "V", "E", "init_s",
               "solve_s", "cpu_s", "cpu_ref", "chi2_final", "gtsam_chi2", "rel_diff", "it", "gtsam_s", "s/gtsam", "ok", "sesync_min",
               "published", "rel_diff", "it");

@@ -29,3 +29,12 @@ foreach(_s ${_script_tests})
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(script_${_name} PROPERTIES LABELS scripts SKIP_RETURN_CODE 77)
 endforeach()
+
+# The OpenMP scope test opens OpenMP regions of its own.
+find_package(OpenMP COMPONENTS CXX)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(core_openmp_scope_test PRIVATE OpenMP::OpenMP_CXX)
+else()
+  set_target_properties(core_openmp_scope_test PROPERTIES EXCLUDE_FROM_ALL ON)
+  message(STATUS "avslam: no OpenMP for ${CMAKE_CXX_COMPILER_ID}; core_openmp_scope_test not built")
+endif()

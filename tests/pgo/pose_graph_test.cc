@@ -1,6 +1,7 @@
 // Synthetic pose graphs with a known optimum; reader/writer round trips.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <random>
 
@@ -292,6 +293,29 @@ TEST(PoseGraphReal, Toro3DSphereAndEdgesOnlyManhattan) {
   InitializeChordal(&m);
   const PoseGraphResult r = OptimizePoseGraph(&m, PoseGraphOptions());
   EXPECT_LE(r.final_cost, 3549.47 * (1 + 1e-4));  // GTSAM 4.2 from LAGO
+}
+
+int ThreadsOfThisProcess() {
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/task")) {
+    (void)entry;
+    ++n;
+  }
+  return n;
+}
+
+TEST(PoseGraphReal, OneThreadSolveStartsNoCholmodWorkers) {
+  // Debian's CHOLMOD opens 4-thread OpenMP regions in its supernodal
+  // factorisation whatever OMP_NUM_THREADS says; a one-thread solve must run
+  // them on the caller (core/include/avslam/core/openmp_scope.h). libgomp
+  // keeps the workers it starts, so they would still be counted afterwards.
+  AVSLAM_REQUIRE_DATA(path, "posegraph/sphere2500.g2o");
+  PoseGraph g = ReadPoseGraph(path);
+  InitializeChordal(&g);
+  const int before = ThreadsOfThisProcess();
+  const PoseGraphResult r = OptimizePoseGraph(&g, PoseGraphOptions());
+  EXPECT_LE(r.final_cost, 820.73);  // GTSAM 4.2's final chi2 (issue 11)
+  EXPECT_EQ(ThreadsOfThisProcess(), before);
 }
 
 TEST(PoseGraphReal, FrhDenormalsFlushed) {

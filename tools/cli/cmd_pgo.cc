@@ -1,5 +1,6 @@
 // `avslam pgo FILE`: pose-graph optimisation of a g2o or TORO file.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -34,8 +35,10 @@ options:
   --out FILE           write the optimised graph as g2o
   --function-tolerance F  LM stops when the relative cost decrease is below F (default 1e-5,
                          GTSAM's relativeErrorTol; 1e-10 with --objective sesync)
-  Timing note: Debian's CHOLMOD runs its supernodal kernels on OpenMP threads;
-  set OMP_NUM_THREADS=1 for a single-threaded solve.
+  --trust-region R     initial LM trust region (default 1e10: Gauss-Newton steps,
+                       LM's rejection of bad steps kept)
+  The solve is single-threaded: CHOLMOD's OpenMP regions run on the calling
+  thread (core/include/avslam/core/openmp_scope.h).
   --verbose            print Ceres' full solver report
   --poses FILE         write the optimised poses (id x y theta | id x y z qx qy qz qw)
 
@@ -49,7 +52,8 @@ See docs/pose-graphs.md.
 int Run(const std::vector<std::string>& argv) {
   Args args("pgo", argv,
             {{"init", true}, {"objective", true}, {"robust", true}, {"robust-delta", true},
-             {"max-iterations", true}, {"json", true}, {"out", true}, {"poses", true}, {"verbose", false}, {"function-tolerance", true}});
+             {"max-iterations", true}, {"json", true}, {"out", true}, {"poses", true}, {"verbose", false}, {"function-tolerance", true},
+             {"trust-region", true}});
   if (args.positional().size() != 1) throw UsageError("pgo: expected exactly one FILE (see --help)");
   const std::string path = args.positional()[0];
   const std::string init = args.Get("init", "chordal");
@@ -71,6 +75,9 @@ int Run(const std::vector<std::string>& argv) {
   options.robust_delta = args.GetDouble("robust-delta", 1.0);
   options.max_iterations = static_cast<int>(args.GetInt("max-iterations", options.max_iterations));
   options.function_tolerance = args.GetDouble("function-tolerance", options.function_tolerance);
+  options.initial_trust_region_radius = args.GetDouble("trust-region", options.initial_trust_region_radius);
+  if (!(options.initial_trust_region_radius > 0.0) || !std::isfinite(options.initial_trust_region_radius))
+    throw UsageError("pgo: --trust-region must be a positive finite number");
 
   PoseGraphReadStats stats;
   PoseGraph graph = ReadPoseGraph(path, &stats);

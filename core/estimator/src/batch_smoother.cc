@@ -9,6 +9,7 @@
 
 #include "avslam/core/ceres_log.h"
 #include "avslam/core/error.h"
+#include "avslam/core/openmp_scope.h"
 #include "avslam/estimator/chain_solver.h"
 
 namespace avslam {
@@ -107,7 +108,10 @@ BatchResult BatchSmoother::Smooth(FactorGraph* graph, const BatchOptions& option
     FillSolverOptions(config_.solver, true, &so);
     ceres::Solver::Summary summary;
     const auto t1 = Clock::now();
-    ceres::Solve(so, &problem, &summary);
+    {
+      SerialOpenMpScope serial_cholmod(so.num_threads == 1);
+      ceres::Solve(so, &problem, &summary);
+    }
     out.solve_time_s = Seconds(t1, Clock::now());
     out.usable = summary.IsSolutionUsable();
     out.iterations = static_cast<int>(summary.iterations.size()) - 1;
@@ -131,6 +135,7 @@ BatchResult BatchSmoother::Smooth(FactorGraph* graph, const BatchOptions& option
         for (const double* y : b)
           if (x <= y) pairs.emplace_back(x, y);
     }
+    SerialOpenMpScope serial_cholmod(co.num_threads == 1);
     if (cov.Compute(pairs, &problem)) {
       for (const auto& k : graph->keyframes) {
         std::vector<const double*> b = {k->pose.data()};

@@ -15,6 +15,7 @@
 #include "avslam/core/lie.h"
 #include "avslam/core/log.h"
 #include "avslam/core/marginalization.h"
+#include "avslam/core/openmp_scope.h"
 #include "avslam/estimator/divergence_monitor.h"
 #include "avslam/estimator/batch_smoother.h"
 #include "avslam/estimator/factor_graph.h"
@@ -974,7 +975,10 @@ class EstimatorImpl {
     so.max_num_iterations = 10;
     so.logging_type = ceres::SILENT;
     ceres::Solver::Summary sum;
-    ceres::Solve(so, &problem, &sum);
+    {
+      SerialOpenMpScope serial_cholmod(so.num_threads == 1);
+      ceres::Solve(so, &problem, &sum);
+    }
     if (!sum.IsSolutionUsable()) return false;
     const FullState r = tmp.State();
     if (!r.nav.p_W.allFinite()) return false;
@@ -1242,7 +1246,10 @@ class EstimatorImpl {
       if (last_build_.landmarks == 0) so.linear_solver_type = ceres::DENSE_QR;
     }
     ceres::Solver::Summary summary;
-    ceres::Solve(so, &problem, &summary);
+    {
+      SerialOpenMpScope serial_cholmod(so.num_threads == 1);
+      ceres::Solve(so, &problem, &summary);
+    }
     ++stats_.solves;
     // Chi-square gate.
     std::vector<std::pair<std::uint64_t, long>> drop;

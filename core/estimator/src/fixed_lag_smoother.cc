@@ -7,6 +7,7 @@
 #include <string>
 
 #include "avslam/core/error.h"
+#include "avslam/core/openmp_scope.h"
 #include "avslam/factors/marginalization_prior_factor.h"
 
 namespace avslam {
@@ -98,7 +99,10 @@ FixedLagUpdate FixedLagSmoother::Update() {
     so.max_num_iterations = options_.max_iterations;
     so.function_tolerance = options_.relative_tolerance;
     ceres::Solver::Summary sum;
-    ceres::Solve(so, &problem, &sum);
+    {
+      SerialOpenMpScope serial_cholmod(so.num_threads == 1);
+      ceres::Solve(so, &problem, &sum);
+    }
     out.usable = sum.IsSolutionUsable();
     out.iterations = static_cast<int>(sum.iterations.size()) - 1;
     out.initial_cost = sum.initial_cost;

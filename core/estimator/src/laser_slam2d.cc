@@ -100,6 +100,10 @@ LaserSlam2DResult RunLaserSlam2D(const std::vector<LaserScan2D>& scans, const La
     po.robust_delta = o.huber_delta;
     po.num_unrobust_edges = unrobust;
     po.max_iterations = 50;
+    // The loop-closure gates were tuned with this radius; PoseGraphOptions'
+    // 1e10 (Gauss-Newton steps) moves Intel 0.0259 -> 0.0247 m but ACES
+    // 0.045 -> 0.058 m (docs/laser2d.md), so the SLAM keeps LM's damping.
+    po.initial_trust_region_radius = 1e6;
     po.function_tolerance = o.optimizer_function_tolerance;
     const PoseGraphResult r = OptimizePoseGraph(&g, po);
     for (int k = 0; k < m; ++k) kf_pose[k] = Eigen::Vector3d(g.x2[k][0], g.x2[k][1], WrapAngle(g.x2[k][2]));

@@ -10,6 +10,7 @@
 #include "avslam/core/error.h"
 #include "avslam/core/lie.h"
 #include "avslam/core/manifold.h"
+#include "avslam/core/openmp_scope.h"
 #include "avslam/factors/orientation_factors.h"
 
 namespace avslam {
@@ -299,7 +300,10 @@ OrientationSmootherResult OrientationSmoother::Solve(const std::vector<ImuSample
   sopt.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   const auto t0 = std::chrono::steady_clock::now();
-  ceres::Solve(sopt, &problem, &summary);
+  {
+    SerialOpenMpScope serial_cholmod(sopt.num_threads == 1);
+    ceres::Solve(sopt, &problem, &summary);
+  }
   result.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   if (!o.covariance_indices.empty()) {

@@ -14,6 +14,7 @@
 #include "avslam/core/error.h"
 #include "avslam/core/lie.h"
 #include "avslam/core/manifold.h"
+#include "avslam/core/openmp_scope.h"
 #include "avslam/core/se2.h"
 #include "avslam/factors/relative_pose_se2_factor.h"
 #include "avslam/factors/relative_pose_se3_factor.h"
@@ -426,7 +427,10 @@ PoseGraphResult OptimizePoseGraph(PoseGraph* graph, const PoseGraphOptions& opti
   const double c0 = ProcessCpuSeconds();
   TraceCallback trace(c0, &result.trace);
   so.callbacks.push_back(&trace);
-  ceres::Solve(so, &problem, &summary);
+  {
+    SerialOpenMpScope serial_cholmod(so.num_threads == 1);
+    ceres::Solve(so, &problem, &summary);
+  }
   result.solve_cpu_s = ProcessCpuSeconds() - c0;
   result.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // Re-normalise quaternions (the manifold keeps them unit up to rounding).

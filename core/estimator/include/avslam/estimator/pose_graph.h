@@ -86,8 +86,13 @@ struct PoseGraphOptions {
   PoseGraphObjective objective = PoseGraphObjective::kG2o;
   int max_iterations = 100;
   double function_tolerance = 1e-5;  ///< GTSAM LM relativeErrorTol default
-  /// Initial LM trust region (large = close to Gauss-Newton from a good start).
-  double initial_trust_region_radius = 1e6;
+  /// Initial LM trust region. Ceres damps with diag(J^T J) / radius, and a
+  /// pose graph's J^T J is ill-conditioned (long chains bend at almost no
+  /// cost), so even 1e-6 of relative damping slowed the soft modes down to
+  /// linear convergence: 6-14 iterations on the 3-D benchmark files at 1e6,
+  /// 3-4 at 1e10, where the step is Gauss-Newton's and LM's step rejection
+  /// still guards a bad start (docs/pose-graphs.md).
+  double initial_trust_region_radius = 1e10;
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-10;
   /// "" (none), "huber" or "cauchy", with scale robust_delta (whitened units).
