@@ -318,6 +318,19 @@ TEST(PoseGraphReal, OneThreadSolveStartsNoCholmodWorkers) {
   EXPECT_EQ(ThreadsOfThisProcess(), before);
 }
 
+TEST(PoseGraphReal, ParkingGarageConvergesInGaussNewtonSteps) {
+  // An ill-conditioned 3-D graph: with LM's damping at a trust region of
+  // 1e6 it crept to the optimum in 14 iterations; the default takes
+  // Gauss-Newton steps (PoseGraphOptions::initial_trust_region_radius).
+  AVSLAM_REQUIRE_DATA(path, "posegraph/parking-garage.g2o");
+  PoseGraph g = ReadPoseGraph(path);
+  InitializeChordal(&g);
+  const PoseGraphResult r = OptimizePoseGraph(&g, PoseGraphOptions());
+  EXPECT_TRUE(r.converged);
+  EXPECT_LE(r.iterations, 6);
+  EXPECT_LE(r.final_cost, 1.2477);  // GTSAM 4.2's final chi2 (issue 11)
+}
+
 TEST(PoseGraphReal, FrhDenormalsFlushed) {
   AVSLAM_REQUIRE_DATA(path, "posegraph/FRH.g2o");
   PoseGraphReadStats stats;
