@@ -117,11 +117,13 @@ BenchRow RunOne(RunInput input, const std::string& seq, const std::string& run, 
       return d;
     };
   }
+  const double scan_sim0 = input.scan_simulation_cpu_s ? *input.scan_simulation_cpu_s : 0.0;
   const double cpu0 = ThreadCpuS();
   try {
     const RunResult r = RunOnInput(input, ro);
     row.cpu_s = ThreadCpuS() - cpu0;
     row.depth_cpu_s = depth_cpu_s;
+    if (input.scan_simulation_cpu_s) row.scan_sim_cpu_s = *input.scan_simulation_cpu_s - scan_sim0;
     row.solve_s = r.stats.solve_time_s;
     row.marginalization_s = r.stats.marginalization_time_s;
     row.ok = r.has_gt;
@@ -384,16 +386,19 @@ std::string BenchMarkdown(const BenchReport& rep) {
   o << "## Run times\n\nPer run: seconds of data; wall time of the whole run; CPU time of the run's thread, "
        "of which the Lidar depth association (simulated scans + association; computed once per sequence and "
        "shared by its runs); estimator = wall time inside the Estimator's calls; median keyframe update; CPU "
-       "time of simulating the recording (on the run that simulated it).\n\n"
-       "| seq | run | data (s) | wall (s) | x real time | cpu (s) | depth cpu (s) | estimator (s) | update (ms) "
-       "| sim cpu (s) | path (m) | ATE RMSE (m) | divergences |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "time of simulating the recording (on the run that simulated it). scan sim = the part of the depth "
+       "CPU that simulates the Lidar scans (data generation, not the system); x real time (system) = data / "
+       "(cpu - scan sim), the estimator with its front ends.\n\n"
+       "| seq | run | data (s) | wall (s) | x real time | cpu (s) | depth cpu (s) | scan sim (s) "
+       "| x real time (system) | estimator (s) | update (ms) "
+       "| sim cpu (s) | path (m) | ATE RMSE (m) | divergences |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::map<std::string, double> cpu_by_run;
   double sim_cpu = 0.0, depth_cpu = 0.0, run_cpu = 0.0;
   for (const BenchRow& r : rep.rows) {
     if (r.sequence.empty()) continue;  // not run (yet)
     sim_cpu += r.sim_cpu_s;
     if (!r.ok) {
-      o << "| " << r.sequence << " | " << r.run << " | error: " << r.error << " | | | | | | | | | | |\n";
+      o << "| " << r.sequence << " | " << r.run << " | error: " << r.error << " | | | | | | | | | | | | |\n";
       continue;
     }
     cpu_by_run[r.run] += r.cpu_s;
@@ -401,7 +406,8 @@ std::string BenchMarkdown(const BenchReport& rep) {
     depth_cpu += r.depth_cpu_s;
     o << "| " << r.sequence << " | " << r.run << " | " << std::setprecision(1) << r.duration_s << " | " << r.wall_s
       << " | " << (r.wall_s > 0 ? r.duration_s / r.wall_s : 0.0) << " | " << r.cpu_s << " | " << r.depth_cpu_s
-      << " | " << r.estimator_s << " | " << r.median_update_ms << " | " << r.sim_cpu_s << " | "
+      << " | " << r.scan_sim_cpu_s << " | "
+      << (r.cpu_s - r.scan_sim_cpu_s > 0 ? r.duration_s / (r.cpu_s - r.scan_sim_cpu_s) : 0.0) << " | " << r.estimator_s << " | " << r.median_update_ms << " | " << r.sim_cpu_s << " | "
       << std::setprecision(0) << r.path_m << " | " << std::setprecision(2) << r.ate_rmse_m << " | " << r.divergences
       << " |\n";
   }
@@ -436,6 +442,7 @@ nlohmann::json BenchJson(const BenchReport& rep) {
                         {"wall_s", r.wall_s},     {"switches", r.switches}, {"divergences", r.divergences},
                         {"switch_summary", r.switch_summary}, {"cpu_s", r.cpu_s},
                         {"depth_cpu_s", r.depth_cpu_s},   {"sim_cpu_s", r.sim_cpu_s},
+                        {"scan_sim_cpu_s", r.scan_sim_cpu_s},
                         {"solve_s", r.solve_s},           {"marginalization_s", r.marginalization_s},
                         {"estimator_s", r.estimator_s},   {"median_update_ms", r.median_update_ms}};
     x["segments"] = r.segments;

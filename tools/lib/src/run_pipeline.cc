@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -23,6 +24,12 @@
 namespace avslam {
 
 namespace {
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 NavState Interpolate(const std::vector<FullState>& states, TimeNs t) {
   if (states.empty()) return NavState();
@@ -97,10 +104,18 @@ RunInput InputFromSimulation(const sim::SimRecording& rec, DepthSource depth, do
   std::map<TimeNs, size_t> scan_at;
   for (size_t k = 0; k < rec.lidar_times.size(); ++k) scan_at[rec.lidar_times[k]] = k;
   const sim::SimRecording* r = &rec;
-  in.scan = [r, scan_at](size_t i, LidarScan* scan) {
+  in.scan_simulation_cpu_s = std::make_shared<double>(0.0);
+  // Simulates scan k, adding its CPU time to the input's counter.
+  auto simulate = [r, counter = in.scan_simulation_cpu_s](size_t k) {
+    const double c0 = ThreadCpuSeconds();
+    LidarScan scan = sim::SimulateLidarScan(*r, k);
+    *counter += ThreadCpuSeconds() - c0;
+    return scan;
+  };
+  in.scan = [r, scan_at, simulate](size_t i, LidarScan* scan) {
     auto it = scan_at.find(r->frames[i].features.t_ns);
     if (it == scan_at.end()) return false;
-    *scan = sim::SimulateLidarScan(*r, it->second);
+    *scan = simulate(it->second);
     return true;
   };
   if (depth == DepthSource::kLidar) {
@@ -111,11 +126,11 @@ RunInput InputFromSimulation(const sim::SimRecording& rec, DepthSource depth, do
     LidarDepthOptions lo;
     if (rec.options.pixel_noise_px > 0.0) lo.pixel_sigma_px = rec.options.pixel_noise_px;
     auto assoc = std::make_shared<LidarDepthAssociator>(rec.calibration, lo);
-    in.depths = [r, assoc, scan_at, frames = in.frames](size_t i) {
+    in.depths = [r, assoc, scan_at, simulate, frames = in.frames](size_t i) {
       std::vector<FeatureDepth> out;
       auto it = scan_at.find(r->frames[i].features.t_ns);
       if (it == scan_at.end() || frames[i].observations.empty()) return out;
-      const LidarScan scan = sim::SimulateLidarScan(*r, it->second);
+      const LidarScan scan = simulate(it->second);
       return LidarDepthAssociator::ToFeatureDepths(assoc->Associate(frames[i], scan));
     };
   } else {

@@ -68,6 +68,10 @@ struct BenchRow {
   /// and simulating the recording (only on the run that simulated it; the
   /// others reuse it).
   double cpu_s = 0.0, depth_cpu_s = 0.0, sim_cpu_s = 0.0;
+  /// Of depth_cpu_s, the simulation of the Lidar scans (data generation; a
+  /// real Lidar delivers them), so cpu_s - scan_sim_cpu_s is the CPU of the
+  /// estimator and its front ends.
+  double scan_sim_cpu_s = 0.0;
   /// Estimator wall time inside the run: window solves, marginalisation, all
   /// Add* calls (wall_s also holds the depth association).
   double solve_s = 0.0, marginalization_s = 0.0, estimator_s = 0.0;

@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
@@ -54,6 +55,11 @@ struct RunInput {
   /// depths come from associating it with the features tracked in frame i
   /// (avslam/frontends/pipeline.h). Returns false if frame i has no scan.
   std::function<bool(size_t frame, LidarScan* scan)> scan;
+  /// CPU seconds the calling thread spent simulating Lidar scans inside
+  /// `depths` and `scan`, summed over every call (simulated recordings only;
+  /// null for real ones, whose scans are read, not made). Lets a benchmark
+  /// separate the data generation from the front end's association.
+  std::shared_ptr<double> scan_simulation_cpu_s;
   /// Ground truth of B at each frame (empty = none).
   std::vector<NavState> gt_frames;
   /// True state at the first frame (for `imu` mode's known start).
