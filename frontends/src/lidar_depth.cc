@@ -110,13 +110,20 @@ void LidarDepthAssociator::Impl::FitGround(const Eigen::Vector3d& up_C, const Ei
     for (int& s : sample) s = pick(rng);
   }
   auto P = [&](int i) { return cloud_C[static_cast<std::size_t>(i)].getVector3fMap().cast<double>(); };
+  // The sampled points once, contiguous, for the RANSAC inlier counts (each
+  // hypothesis tests every sample: 200 x 4000 by default).
+  const int m = static_cast<int>(sample.size());
+  Eigen::Matrix<double, 3, Eigen::Dynamic> S(3, m);
+  for (int k = 0; k < m; ++k) S.col(k) = P(sample[static_cast<std::size_t>(k)]);
   const double cos_tilt = std::cos(opt.ground_max_tilt_deg * M_PI / 180.0);
   std::uniform_int_distribution<std::size_t> pick_s(0, sample.size() - 1);
   int best = 0;
   Eigen::Vector3d best_n = Eigen::Vector3d::Zero();
   double best_d = 0.0;
   for (int it = 0; it < opt.ground_ransac_iterations; ++it) {
-    const Eigen::Vector3d a = P(sample[pick_s(rng)]), b = P(sample[pick_s(rng)]), c = P(sample[pick_s(rng)]);
+    const Eigen::Vector3d a = S.col(static_cast<Eigen::Index>(pick_s(rng)));
+    const Eigen::Vector3d b = S.col(static_cast<Eigen::Index>(pick_s(rng)));
+    const Eigen::Vector3d c = S.col(static_cast<Eigen::Index>(pick_s(rng)));
     Eigen::Vector3d nn = (b - a).cross(c - a);
     if (nn.norm() < 1e-6) continue;
     nn.normalize();
@@ -124,8 +131,8 @@ void LidarDepthAssociator::Impl::FitGround(const Eigen::Vector3d& up_C, const Ei
     if (nn.dot(up_C) < cos_tilt) continue;
     const double d = -nn.dot(a);
     if (nn.dot(lidar_origin_C) + d < opt.ground_min_drop_m) continue;  // must lie below the Lidar
-    int cnt = 0;
-    for (int s : sample) cnt += std::abs(nn.dot(P(s)) + d) < opt.ground_inlier_m;
+    const int cnt = static_cast<int>(
+        (((nn.transpose() * S).array() + d).abs() < opt.ground_inlier_m).count());
     if (cnt > best) {
       best = cnt;
       best_n = nn;
