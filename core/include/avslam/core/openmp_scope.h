@@ -22,7 +22,7 @@
 ///    forwards to the runtime unchanged. Even a one-thread libgomp region
 ///    ends in a futex system call, and CHOLMOD opens tens of thousands of
 ///    regions per factorisation, so this, not the thread count alone, is
-///    what takes the solves back to their one-thread cost: a further 1.4-1.7x
+///    what takes the solves back to their one-thread cost: a further 1.6-1.8x
 ///    on the 3-D pose graphs (docs/pose-graphs.md).
 ///  - It also sets the thread's max-active-levels ICV to 0 (in the OpenMP
 ///    specification a region nested deeper than that ICV allows is inactive
