@@ -28,6 +28,7 @@
 
 #include "avslam/core/lie.h"
 #include "avslam/core/marginalization.h"
+#include "avslam/core/time.h"
 #include "avslam/estimator/batch_smoother.h"
 #include "avslam/estimator/factor_graph.h"
 #include "avslam/estimator/fixed_lag_smoother.h"
@@ -240,12 +241,6 @@ BENCHMARK(BM_W2_BatchImuChain)
 // values predicted by the IMU from the last estimate (FixedLagSmoother).
 // Per-update times are wall clock and CPU (this thread); the benchmark's own
 // time is the p95 wall time.
-double ThreadCpuSec() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 double Percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
@@ -275,10 +270,10 @@ void BM_W3_FixedLagImuChain(benchmark::State& state) {
       std::unique_ptr<GraphKeyframe> kf = std::move(scratch.keyframes.back());
       scratch.keyframes.clear();
       const auto t0 = Clock::now();
-      const double c0 = ThreadCpuSec();
+      const double c0 = ThreadCpuSeconds();
       smoother.AddKeyframe(std::move(kf));
       const FixedLagUpdate u = smoother.Update();
-      cpu.push_back(ThreadCpuSec() - c0);
+      cpu.push_back(ThreadCpuSeconds() - c0);
       wall.push_back(Sec(t0, Clock::now()));
       iters += u.iterations;
       const FullState s = smoother.graph().keyframes.back()->State();

@@ -10,6 +10,7 @@
 #include "avslam/core/ceres_log.h"
 #include "avslam/core/error.h"
 #include "avslam/core/openmp_scope.h"
+#include "avslam/core/time.h"
 #include "avslam/estimator/chain_solver.h"
 
 namespace avslam {
@@ -17,11 +18,6 @@ namespace avslam {
 namespace {
 using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 }  // namespace
 
 BatchSmoother::BatchSmoother(const Config& config, const Calibration& calib) : config_(config), calib_(calib) {

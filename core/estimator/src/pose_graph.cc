@@ -16,6 +16,7 @@
 #include "avslam/core/manifold.h"
 #include "avslam/core/openmp_scope.h"
 #include "avslam/core/se2.h"
+#include "avslam/core/time.h"
 #include "avslam/factors/relative_pose_se2_factor.h"
 #include "avslam/factors/relative_pose_se3_factor.h"
 
@@ -134,12 +135,6 @@ std::vector<Eigen::MatrixXd> SolveBlockLeastSquares(int n, int D, int K, const E
   out[0] = X0;
   for (int v = 1; v < n; ++v) out[v] = X.middleRows(D * (v - 1), D);
   return out;
-}
-
-double ProcessCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 // Records (2 x cost, CPU seconds since `start`) after every LM iteration.

@@ -13,6 +13,7 @@
 #include <ctime>
 
 #include "avslam/core/error.h"
+#include "avslam/core/time.h"
 #include "avslam/tools/data_dir.h"
 #include "avslam/tools/init_bench.h"
 #include "avslam/tools/sim/simulator.h"
@@ -49,18 +50,6 @@ double PaperFigure(const std::string& seq, const std::string& run) {
   return std::nan("");
 }
 
-// CPU seconds of the calling thread (every run is single-threaded: Ceres
-// num_threads = 1), and of the whole process.
-double ThreadCpuS() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-double ProcessCpuS() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 // Lidar depths of one recording's frames, shared by its runs: the scan of a
 // frame is simulated deterministically and the association is a function of
@@ -107,9 +96,9 @@ BenchRow RunOne(RunInput input, const std::string& seq, const std::string& run, 
     input.depths = [inner = input.depths, &depth_cpu_s, cache, &frames = input.frames](size_t i) {
       const int n = static_cast<int>(frames[i].observations.size());
       if (cache && cache->observations[i] == n) return cache->depths[i];
-      const double c0 = ThreadCpuS();
+      const double c0 = ThreadCpuSeconds();
       std::vector<FeatureDepth> d = inner(i);
-      depth_cpu_s += ThreadCpuS() - c0;
+      depth_cpu_s += ThreadCpuSeconds() - c0;
       if (cache) {
         cache->observations[i] = n;
         cache->depths[i] = d;
@@ -118,10 +107,10 @@ BenchRow RunOne(RunInput input, const std::string& seq, const std::string& run, 
     };
   }
   const double scan_sim0 = input.scan_simulation_cpu_s ? *input.scan_simulation_cpu_s : 0.0;
-  const double cpu0 = ThreadCpuS();
+  const double cpu0 = ThreadCpuSeconds();
   try {
     const RunResult r = RunOnInput(input, ro);
-    row.cpu_s = ThreadCpuS() - cpu0;
+    row.cpu_s = ThreadCpuSeconds() - cpu0;
     row.depth_cpu_s = depth_cpu_s;
     if (input.scan_simulation_cpu_s) row.scan_sim_cpu_s = *input.scan_simulation_cpu_s - scan_sim0;
     row.solve_s = r.stats.solve_time_s;
@@ -169,7 +158,7 @@ BenchOptions QuickBenchOptions() {
 
 BenchReport RunBench(const BenchOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  const double cpu0 = ProcessCpuS();
+  const double cpu0 = ProcessCpuSeconds();
   BenchReport report;
   report.options = options;
   for (const std::string& s : options.sequences)
@@ -181,7 +170,7 @@ BenchReport RunBench(const BenchOptions& options) {
   if (options.jobs < 0) throw ConfigError("bench: jobs must be >= 0 (0 = one per core)");
   auto stamp = [&]() {
     report.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    report.cpu_s = ProcessCpuS() - cpu0;
+    report.cpu_s = ProcessCpuSeconds() - cpu0;
   };
   // The empty report first (lets the caller check its output paths early;
   // exceptions propagate from here, not from the worker threads below).
@@ -239,7 +228,7 @@ BenchReport RunBench(const BenchOptions& options) {
           auto& rec = real ? sim_real : sim_oxts;
           double sim_cpu_s = 0.0;
           if (!rec) {
-            const double c0 = ThreadCpuS();
+            const double c0 = ThreadCpuSeconds();
             sim::SimOptions so;
             so.source = sim::SimOptions::Source::kSequence;
             so.sequence = seq;
@@ -250,7 +239,7 @@ BenchReport RunBench(const BenchOptions& options) {
             so.seed = options.seed;
             so.data_dir = options.data_dir;
             rec = std::make_unique<sim::SimRecording>(sim::SimulateRecording(so));
-            sim_cpu_s = ThreadCpuS() - c0;
+            sim_cpu_s = ThreadCpuSeconds() - c0;
           }
           double off = -1.0, on = -1.0;
           if (run == "auto_dropout" && !rec->frames.empty()) {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -15,6 +14,7 @@
 
 #include "avslam/core/error.h"
 #include "avslam/core/lie.h"
+#include "avslam/core/time.h"
 #include "avslam/frontends/lidar_depth.h"
 #include "avslam/frontends/pipeline.h"
 #include "avslam/tools/dataset.h"
@@ -24,12 +24,6 @@
 namespace avslam {
 
 namespace {
-
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 NavState Interpolate(const std::vector<FullState>& states, TimeNs t) {
   if (states.empty()) return NavState();
