@@ -28,6 +28,7 @@
 
 #include "avslam/core/lie.h"
 #include "avslam/core/marginalization.h"
+#include "avslam/core/openmp_scope.h"
 #include "avslam/core/time.h"
 #include "avslam/estimator/batch_smoother.h"
 #include "avslam/estimator/factor_graph.h"
@@ -454,7 +455,7 @@ void ViUpdate(ViWindow* w, bool with_marg, int* residuals, double* cost) {
   ceres::Solver::Options so;
   FillSolverOptions(cfg.solver, false, &so);
   ceres::Solver::Summary sum;
-  ceres::Solve(so, &problem, &sum);
+  SolveCeres(so, &problem, &sum);  // as the Estimator solves its window
   *cost = sum.final_cost;
   if (with_marg) {
     GraphKeyframe* old = w->graph.keyframes[bo.first].get();

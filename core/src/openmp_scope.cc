@@ -1,5 +1,6 @@
 #include "avslam/core/openmp_scope.h"
 
+#include <ceres/problem.h>
 #include <dlfcn.h>
 
 namespace avslam {
@@ -51,6 +52,11 @@ SerialOpenMpScope::~SerialOpenMpScope() {
 }
 
 bool SerialOpenMpScope::Serial() { return serial_depth > 0; }
+
+void SolveCeres(const ceres::Solver::Options& options, ceres::Problem* problem, ceres::Solver::Summary* summary) {
+  SerialOpenMpScope serial(options.num_threads == 1);
+  ceres::Solve(options, problem, summary);
+}
 
 }  // namespace avslam
 

@@ -104,10 +104,7 @@ BatchResult BatchSmoother::Smooth(FactorGraph* graph, const BatchOptions& option
     FillSolverOptions(config_.solver, true, &so);
     ceres::Solver::Summary summary;
     const auto t1 = Clock::now();
-    {
-      SerialOpenMpScope serial_cholmod(so.num_threads == 1);
-      ceres::Solve(so, &problem, &summary);
-    }
+    SolveCeres(so, &problem, &summary);
     out.solve_time_s = Seconds(t1, Clock::now());
     out.usable = summary.IsSolutionUsable();
     out.iterations = static_cast<int>(summary.iterations.size()) - 1;

@@ -975,10 +975,7 @@ class EstimatorImpl {
     so.max_num_iterations = 10;
     so.logging_type = ceres::SILENT;
     ceres::Solver::Summary sum;
-    {
-      SerialOpenMpScope serial_cholmod(so.num_threads == 1);
-      ceres::Solve(so, &problem, &sum);
-    }
+    SolveCeres(so, &problem, &sum);
     if (!sum.IsSolutionUsable()) return false;
     const FullState r = tmp.State();
     if (!r.nav.p_W.allFinite()) return false;
@@ -1246,10 +1243,7 @@ class EstimatorImpl {
       if (last_build_.landmarks == 0) so.linear_solver_type = ceres::DENSE_QR;
     }
     ceres::Solver::Summary summary;
-    {
-      SerialOpenMpScope serial_cholmod(so.num_threads == 1);
-      ceres::Solve(so, &problem, &summary);
-    }
+    SolveCeres(so, &problem, &summary);
     ++stats_.solves;
     // Chi-square gate.
     std::vector<std::pair<std::uint64_t, long>> drop;

@@ -99,10 +99,7 @@ FixedLagUpdate FixedLagSmoother::Update() {
     so.max_num_iterations = options_.max_iterations;
     so.function_tolerance = options_.relative_tolerance;
     ceres::Solver::Summary sum;
-    {
-      SerialOpenMpScope serial_cholmod(so.num_threads == 1);
-      ceres::Solve(so, &problem, &sum);
-    }
+    SolveCeres(so, &problem, &sum);
     out.usable = sum.IsSolutionUsable();
     out.iterations = static_cast<int>(sum.iterations.size()) - 1;
     out.initial_cost = sum.initial_cost;

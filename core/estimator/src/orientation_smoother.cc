@@ -300,10 +300,7 @@ OrientationSmootherResult OrientationSmoother::Solve(const std::vector<ImuSample
   sopt.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   const auto t0 = std::chrono::steady_clock::now();
-  {
-    SerialOpenMpScope serial_cholmod(sopt.num_threads == 1);
-    ceres::Solve(sopt, &problem, &summary);
-  }
+  SolveCeres(sopt, &problem, &summary);
   result.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   if (!o.covariance_indices.empty()) {

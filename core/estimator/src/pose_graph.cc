@@ -422,10 +422,7 @@ PoseGraphResult OptimizePoseGraph(PoseGraph* graph, const PoseGraphOptions& opti
   const double c0 = ProcessCpuSeconds();
   TraceCallback trace(c0, &result.trace);
   so.callbacks.push_back(&trace);
-  {
-    SerialOpenMpScope serial_cholmod(so.num_threads == 1);
-    ceres::Solve(so, &problem, &summary);
-  }
+  SolveCeres(so, &problem, &summary);
   result.solve_cpu_s = ProcessCpuSeconds() - c0;
   result.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // Re-normalise quaternions (the manifold keeps them unit up to rounding).

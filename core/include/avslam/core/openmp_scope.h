@@ -30,8 +30,12 @@
 ///    process whose symbol lookup reaches the runtime's entry point first.
 /// Only the calling thread is affected, so other threads of the host keep
 /// their OpenMP set-up; a process without an OpenMP runtime is unaffected.
-/// The solvers of avslam open a scope around ceres::Solve when they are
-/// asked for one thread (`num_threads = 1`, the default).
+/// The solvers of avslam call SolveCeres (below), which opens a scope around
+/// ceres::Solve when they are asked for one thread (`num_threads = 1`, the
+/// default).
+
+#include <ceres/solver.h>
+
 namespace avslam {
 
 class SerialOpenMpScope {
@@ -49,5 +53,8 @@ class SerialOpenMpScope {
   bool active_ = false;
   int previous_levels_ = -1;  ///< max-active-levels before the scope; -1 = unchanged
 };
+
+/// ceres::Solve, inside a SerialOpenMpScope when `options.num_threads` is 1.
+void SolveCeres(const ceres::Solver::Options& options, ceres::Problem* problem, ceres::Solver::Summary* summary);
 
 }  // namespace avslam
