@@ -14,7 +14,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       const auto imu = ParseEurocImu(text, "fuzz", o, &r);
       if (r.records != imu.size()) fuzz::Bug("report.records differs from the samples returned");
       for (size_t i = 0; i < imu.size(); ++i) {
-        fuzz::CheckFinite(imu[i].gyro.norm() + imu[i].accel.norm(), "non-finite IMU sample");
+        // Per component: a finite 2e217 rad/s reading is the reader's to pass on
+        // (the Estimator's IMU health check rejects it), and its norm overflows.
+        for (int k = 0; k < 3; ++k) {
+          fuzz::CheckFinite(imu[i].gyro(k), "non-finite IMU sample");
+          fuzz::CheckFinite(imu[i].accel(k), "non-finite IMU sample");
+        }
         if (i > 0 && imu[i].t_ns <= imu[i - 1].t_ns) fuzz::Bug("IMU timestamps not increasing");
       }
     });
