@@ -4,7 +4,9 @@
 // (Rosen et al., IJRR 2019, Tables 1-2; posegraph/SOURCE.md).
 //
 // usage: pgo_harness [--repeat N] [--files a.g2o,b.g2o] [--sparse suitesparse|eigen|cxsparse]
-//                    [--postordering] [--no-sesync]   (median solve time of N runs)
+//                    [--postordering] [--trust-region R] [--no-sesync] [--default-heap]
+// Every file is measured in N fresh child processes (median of N): each
+// child's first solve is the cold time, its second the warm one.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -12,9 +14,14 @@
 #include <cstring>
 #include <sstream>
 #include <string>
+#include <optional>
 #include <vector>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "avslam/core/error.h"
+#include "avslam/core/heap.h"
 #include "avslam/estimator/pose_graph.h"
 #include "avslam/tools/data_dir.h"
 #include "avslam/tools/pose_graph_io.h"
@@ -65,9 +72,51 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+/// What one child process measured (plain data: it crosses a pipe).
+struct Run {
+  double init_s = 0, solve_s = 0, cold_cpu = 0, warm_cpu = 0, reach_cpu = -1, chi2 = 0;
+  int iterations = 0;
+};
+
+/// Runs f in a forked child and returns its Run, or nothing when the child
+/// died. The parent's heap never holds a solve, so every child starts cold.
+template <typename F>
+std::optional<Run> InChild(F f) {
+  int fd[2];
+  if (pipe(fd) != 0) return std::nullopt;
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  if (pid < 0) return std::nullopt;
+  if (pid == 0) {
+    close(fd[0]);
+    int code = 0;
+    try {
+      const Run r = f();
+      code = write(fd[1], &r, sizeof r) == static_cast<ssize_t>(sizeof r) ? 0 : 3;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "pgo_harness: %s\n", e.what());
+      code = 4;
+    }
+    std::fflush(stdout);
+    std::_Exit(code);
+  }
+  close(fd[1]);
+  Run r;
+  const bool got = read(fd[0], &r, sizeof r) == static_cast<ssize_t>(sizeof r);
+  close(fd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!got || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return std::nullopt;
+  return r;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  // As the avslam program does (core/include/avslam/core/heap.h); --default-heap keeps glibc's.
+  bool default_heap = false;
+  for (int a = 1; a < argc; ++a) default_heap |= !std::strcmp(argv[a], "--default-heap");
+  if (!default_heap) avslam::KeepHeapInHugePages();
   int repeat = 3;
   bool no_sesync = false;
   avslam::PoseGraphOptions options;
@@ -78,6 +127,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[a], "--postordering")) options.use_postordering = true;
     else if (!std::strcmp(argv[a], "--trust-region") && a + 1 < argc) options.initial_trust_region_radius = std::atof(argv[++a]);
     else if (!std::strcmp(argv[a], "--no-sesync")) no_sesync = true;
+    else if (!std::strcmp(argv[a], "--default-heap")) continue;
     else if (!std::strcmp(argv[a], "--files") && a + 1 < argc) {
       std::stringstream ss(argv[++a]);
       std::string f;
@@ -90,13 +140,16 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::printf("Pose-graph optimisation: chordal init + Ceres LM (SPARSE_NORMAL_CHOLESKY, 1 thread); "
-              "median of %d runs\n"
-              "solve_s = wall time of ceres::Solve, cpu_s = process CPU time of the solve (the verdict 'ok'\n"
-              "uses cpu_s <= GTSAM/2 and chi2 <= GTSAM (1 + 1e-4); the machine is shared, so wall > cpu);\n"
-              "cpu_ref = CPU time until the LM iterate first reaches GTSAM's chi2 (1 + 1e-4); one thread (CHOLMOD's OpenMP regions on the caller)\n", repeat);
-  std::printf("%-28s %6s %6s %8s %8s %8s %8s %13s %13s %9s %4s %8s %8s %5s | %12s %12s %9s %4s\n", "file", "V", "E", "init_s",
-              "solve_s", "cpu_s", "cpu_ref", "chi2_final", "gtsam_chi2", "rel_diff", "it", "gtsam_s", "s/gtsam", "ok", "sesync_min",
-              "published", "rel_diff", "it");
+              "median of %d fresh child processes per file\n"
+              "heap: %s\n"
+              "solve_s = wall time of ceres::Solve; cold = process CPU time of a child's first solve (what a one-shot\n"
+              "`avslam pgo FILE` pays), warm = of its second; the verdict 'ok' uses max(cold, warm) <= GTSAM/2 and\n"
+              "chi2 <= GTSAM (1 + 1e-4); cpu_ref = CPU time until the LM iterate first reaches GTSAM's chi2 (1 + 1e-4), cold;\n"
+              "one thread (CHOLMOD's OpenMP regions on the caller)\n",
+              repeat, avslam::HeapStatus().detail.c_str());
+  std::printf("%-28s %6s %6s %8s %8s %8s %8s %8s %13s %13s %9s %4s %8s %8s %5s | %12s %12s %9s %4s\n", "file", "V", "E", "init_s",
+              "solve_s", "cold", "warm", "cpu_ref", "chi2_final", "gtsam_chi2", "rel_diff", "it", "gtsam_s", "s/gtsam", "ok",
+              "sesync_min", "published", "rel_diff", "it");
   int failures = 0;
   for (const Reference& ref : kFiles) {
     if (!only.empty() && std::find(only.begin(), only.end(), ref.file) == only.end()) continue;
@@ -109,36 +162,78 @@ int main(int argc, char** argv) {
       ++failures;
       continue;
     }
-    std::vector<double> init_t, solve_t, cpu_t, reach_t;
+    // Each run is a fresh child process: its first solve is what a one-shot
+    // `avslam pgo FILE` pays (cold), its second the same solve again (warm).
+    std::vector<double> init_t, solve_t, cold_t, warm_t, reach_t;
     double chi2 = 0.0;
     int iters = 0;
-    for (int r = 0; r < repeat; ++r) {
-      avslam::PoseGraph g = original;
-      const double t0 = Now();
-      avslam::InitializeChordal(&g);
-      init_t.push_back(Now() - t0);
-      const avslam::PoseGraphResult res = avslam::OptimizePoseGraph(&g, options);
-      cpu_t.push_back(res.solve_cpu_s);
-      // CPU time until the objective first reaches GTSAM's final chi2 (1e-4).
-      for (const auto& [cost, cpu] : res.trace)
-        if (ref.gtsam_chi2 > 0 && cost <= ref.gtsam_chi2 * (1 + 1e-4)) {
-          reach_t.push_back(cpu);
-          break;
+    bool child_failed = false;
+    for (int r = 0; r < repeat && !child_failed; ++r) {
+      const std::optional<Run> run = InChild([&] {
+        Run out;
+        for (int k = 0; k < 2; ++k) {
+          avslam::PoseGraph g = original;
+          const double t0 = Now();
+          avslam::InitializeChordal(&g);
+          const double init_s = Now() - t0;
+          const avslam::PoseGraphResult res = avslam::OptimizePoseGraph(&g, options);
+          if (k == 1) {
+            out.warm_cpu = res.solve_cpu_s;
+            break;
+          }
+          out.init_s = init_s;
+          out.solve_s = res.solve_s;
+          out.cold_cpu = res.solve_cpu_s;
+          out.chi2 = res.final_cost;
+          out.iterations = res.iterations;
+          // CPU time until the objective first reaches GTSAM's final chi2 (1e-4).
+          for (const auto& [cost, cpu] : res.trace)
+            if (ref.gtsam_chi2 > 0 && cost <= ref.gtsam_chi2 * (1 + 1e-4)) {
+              out.reach_cpu = cpu;
+              break;
+            }
         }
-      solve_t.push_back(res.solve_s);
-      chi2 = res.final_cost;
-      iters = res.iterations;
+        return out;
+      });
+      if (!run) {
+        child_failed = true;
+        break;
+      }
+      init_t.push_back(run->init_s);
+      solve_t.push_back(run->solve_s);
+      cold_t.push_back(run->cold_cpu);
+      warm_t.push_back(run->warm_cpu);
+      if (run->reach_cpu >= 0) reach_t.push_back(run->reach_cpu);
+      chi2 = run->chi2;
+      iters = run->iterations;
     }
-    avslam::PoseGraph gs = original;
-    avslam::InitializeChordal(&gs);
-    avslam::PoseGraphOptions so = options;
-    so.objective = avslam::PoseGraphObjective::kSeSync;
-    so.function_tolerance = 1e-10;  // certified optima: converge fully
-    so.max_iterations = 500;
-    const avslam::PoseGraphResult rs = no_sesync ? avslam::PoseGraphResult() : avslam::OptimizePoseGraph(&gs, so);
-    const double solve = Median(solve_t), cpu = Median(cpu_t);
+    if (child_failed) {
+      std::printf("%-28s the measuring child process failed\n", ref.file);
+      ++failures;
+      continue;
+    }
+    const std::optional<Run> rs = no_sesync ? Run{} : InChild([&] {
+      avslam::PoseGraph gs = original;
+      avslam::InitializeChordal(&gs);
+      avslam::PoseGraphOptions so = options;
+      so.objective = avslam::PoseGraphObjective::kSeSync;
+      so.function_tolerance = 1e-10;  // certified optima: converge fully
+      so.max_iterations = 500;
+      const avslam::PoseGraphResult res = avslam::OptimizePoseGraph(&gs, so);
+      Run out;
+      out.chi2 = res.final_cost;
+      out.iterations = res.iterations;
+      return out;
+    });
+    if (!rs) {
+      std::printf("%-28s the SE-Sync child process failed\n", ref.file);
+      ++failures;
+      continue;
+    }
+    const double solve = Median(solve_t), cold = Median(cold_t), warm = Median(warm_t);
+    const double cpu = std::max(cold, warm);
     const double rel = ref.gtsam_chi2 > 0 ? (chi2 - ref.gtsam_chi2) / ref.gtsam_chi2 : 0.0;
-    const double rel_s = ref.sesync_opt > 0 ? (rs.final_cost - ref.sesync_opt) / ref.sesync_opt : 0.0;
+    const double rel_s = ref.sesync_opt > 0 ? (rs->chi2 - ref.sesync_opt) / ref.sesync_opt : 0.0;
     const bool chi_ok = ref.gtsam_chi2 <= 0 || rel <= 1e-4;
     const bool time_ok = ref.gtsam_s <= 0 || cpu <= 0.5 * ref.gtsam_s;
     const char* ok = ref.gtsam_chi2 <= 0 ? "-" : (chi_ok && time_ok ? "yes" : (chi_ok ? "slow" : "CHI2"));
@@ -157,9 +252,9 @@ int main(int argc, char** argv) {
       std::snprintf(pub, sizeof pub, "%.4g", ref.sesync_opt);
       std::snprintf(rels, sizeof rels, "%+.1e", rel_s);
     }
-    std::printf("%-28s %6d %6d %8.4f %8.4f %8.4f %8s %13.8g %13s %9s %4d %8s %8s %5s | %12.6g %12s %9s %4d\n", ref.file,
-                original.NumVertices(), original.NumEdges(), Median(init_t), solve, cpu, reach, chi2, gchi, relc, iters, gs_,
-                ratio, ok, rs.final_cost, pub, rels, rs.iterations);
+    std::printf("%-28s %6d %6d %8.4f %8.4f %8.4f %8.4f %8s %13.8g %13s %9s %4d %8s %8s %5s | %12.6g %12s %9s %4d\n", ref.file,
+                original.NumVertices(), original.NumEdges(), Median(init_t), solve, cold, warm, reach, chi2, gchi, relc, iters, gs_,
+                ratio, ok, rs->chi2, pub, rels, rs->iterations);
     std::fflush(stdout);
   }
   return failures == 0 ? 0 : 1;

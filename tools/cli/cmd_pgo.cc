@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "avslam/core/error.h"
+#include "avslam/core/heap.h"
 #include "avslam/estimator/pose_graph.h"
 #include "avslam/tools/cli.h"
 #include "avslam/tools/pose_graph_io.h"
@@ -38,7 +39,9 @@ options:
   --trust-region R     initial LM trust region (default 1e10: Gauss-Newton steps,
                        LM's rejection of bad steps kept)
   The solve is single-threaded: CHOLMOD's OpenMP regions run on the calling
-  thread (core/include/avslam/core/openmp_scope.h).
+  thread (core/include/avslam/core/openmp_scope.h). The program keeps its heap
+  in transparent huge pages (AVSLAM_HUGE_PAGES=0 turns that off;
+  core/include/avslam/core/heap.h).
   --verbose            print Ceres' full solver report
   --poses FILE         write the optimised poses (id x y theta | id x y z qx qy qz qw)
 
@@ -104,7 +107,7 @@ int Run(const std::vector<std::string>& argv) {
   std::printf("sesync cost  %.8g\n", sesync);
   std::printf("iterations   %d   solve %.4f s   %s\n", r.iterations, r.solve_s, r.converged ? "converged" : "NOT converged");
 
-  if (args.Has("verbose")) std::printf("%s\n", r.report.c_str());
+  if (args.Has("verbose")) std::printf("heap         %s\n%s\n", HeapStatus().detail.c_str(), r.report.c_str());
   if (args.Has("json")) {
     // Exactly the keys of issue 11; the initialisation time is on stdout.
     nlohmann::json j = {{"file", path},

@@ -1,0 +1,110 @@
+#include "avslam/core/heap.h"
+
+#include <algorithm>
+#include <climits>
+#include <cstdint>
+#include <cstdlib>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
+#endif
+
+#if defined(__SANITIZE_ADDRESS__)
+#define AVSLAM_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define AVSLAM_ASAN 1
+#endif
+#endif
+
+namespace avslam {
+namespace {
+
+/// The kernel's THP mode: the bracketed word of
+/// /sys/kernel/mm/transparent_hugepage/enabled ("always", "madvise", "never"),
+/// or "" when the file is missing.
+std::string ThpMode() {
+  std::ifstream in("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string line;
+  if (!std::getline(in, line)) return "";
+  const auto a = line.find('['), b = line.find(']');
+  return a != std::string::npos && b != std::string::npos && b > a ? line.substr(a + 1, b - a - 1) : "";
+}
+
+HugePageHeap Setup(std::size_t reserve_bytes) {
+  HugePageHeap r;
+#if !defined(__GLIBC__)
+  (void)reserve_bytes;
+  r.detail = "not glibc: heap left as it is";
+  return r;
+#elif defined(AVSLAM_ASAN)
+  (void)reserve_bytes;
+  r.detail = "AddressSanitizer's allocator: heap left as it is";
+  return r;
+#else
+  const std::string mode = ThpMode();
+  if (mode.empty() || mode == "never") {
+    r.detail = "kernel transparent huge pages " + (mode.empty() ? std::string("unavailable") : "set to never") +
+               ": heap left as it is";
+    return r;
+  }
+  constexpr std::size_t kHuge = std::size_t{2} << 20;
+  reserve_bytes = std::clamp(reserve_bytes, kHuge, std::size_t{1} << 30);
+  // Keep every allocation in the brk heap, and keep freed memory there.
+  // The trim threshold must exceed the reserve, or the free below hands it
+  // straight back.
+  const long trim = std::min<long>(INT_MAX, static_cast<long>(2 * reserve_bytes + (std::size_t{64} << 20)));
+  if (mallopt(M_MMAP_MAX, 0) != 1 || mallopt(M_TRIM_THRESHOLD, static_cast<int>(trim)) != 1) {
+    r.detail = "mallopt refused M_MMAP_MAX / M_TRIM_THRESHOLD: heap left as it is";
+    return r;
+  }
+  // The reserve starts inside the old top chunk, below the old break, and
+  // ends at the new one.
+  const auto b0 = reinterpret_cast<std::uintptr_t>(sbrk(0));
+  void* const p = std::malloc(reserve_bytes);
+  const auto b1 = reinterpret_cast<std::uintptr_t>(sbrk(0));
+  const auto pa = reinterpret_cast<std::uintptr_t>(p);
+  const bool from_brk = pa != 0 && b0 != static_cast<std::uintptr_t>(-1) && b1 > b0 && pa < b1 && pa + reserve_bytes <= b1;
+  const std::uintptr_t start = std::min(pa, b0);
+  std::free(p);
+  if (!from_brk) {
+    r.detail = "the reserve did not come from the brk heap: no huge pages";
+    return r;
+  }
+  const std::uintptr_t page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+  const std::uintptr_t lo = (start + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t hi = b1 & ~(page - 1);
+  if (hi <= lo || madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE) != 0) {
+    r.detail = "madvise(MADV_HUGEPAGE) failed on the heap: no huge pages";
+    return r;
+  }
+  r.active = true;
+  r.bytes = hi - lo;
+  std::ostringstream os;
+  os << (r.bytes >> 20) << " MiB of heap in transparent huge pages (kernel mode " << mode
+     << "); no per-allocation mmap, freed memory kept";
+  r.detail = os.str();
+  return r;
+#endif
+}
+
+}  // namespace
+
+namespace {
+std::once_flag g_once;
+HugePageHeap g_result{false, 0, "not requested by the program"};
+}  // namespace
+
+HugePageHeap KeepHeapInHugePages(std::size_t reserve_bytes) {
+  std::call_once(g_once, [&] { g_result = Setup(reserve_bytes); });
+  return g_result;
+}
+
+HugePageHeap HeapStatus() { return g_result; }
+
+}  // namespace avslam
