@@ -49,8 +49,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::printf("2-D Lidar SLAM, relation errors (Kuemmerle et al. 2009): mean +- std of |trans| (m), |rot| (deg)\n");
-  std::printf("%-10s %6s %5s %5s %9s | %-21s %-19s | %-21s %-19s | %-21s %-19s | %7s\n", "log", "scans", "kf",
-              "loops", "relations", "slam trans m", "slam rot deg", "scan-match trans m", "scan-match rot deg",
+  std::printf("%-10s %6s %5s %5s %6s %9s | %-21s %-19s | %-21s %-19s | %-21s %-19s | %7s\n", "log", "scans", "kf",
+              "loops", "global", "relations", "slam trans m", "slam rot deg", "scan-match trans m", "scan-match rot deg",
               "odometry trans m", "odometry rot deg", "run_s");
   for (const LogFile& l : kLogs) {
     bool want = only.empty();
@@ -71,8 +71,8 @@ int main(int argc, char** argv) {
         std::snprintf(b, sizeof b, "%.4f +- %.4f", m, s);
         return std::string(b);
       };
-      std::printf("%-10s %6zu %5zu %5d %9d | %-21s %-19s | %-21s %-19s | %-21s %-19s | %7.1f\n", l.name, scans.size(),
-                  r.keyframes.size(), r.loops_accepted, e.relations, cell(e.trans_mean, e.trans_std).c_str(),
+      std::printf("%-10s %6zu %5zu %5d %6d %9d | %-21s %-19s | %-21s %-19s | %-21s %-19s | %7.1f\n", l.name, scans.size(),
+                  r.keyframes.size(), r.loops_accepted, r.global_loops_accepted, e.relations, cell(e.trans_mean, e.trans_std).c_str(),
                   cell(e.rot_mean_deg, e.rot_std_deg).c_str(), cell(es.trans_mean, es.trans_std).c_str(),
                   cell(es.rot_mean_deg, es.rot_std_deg).c_str(), cell(eo.trans_mean, eo.trans_std).c_str(),
                   cell(eo.rot_mean_deg, eo.rot_std_deg).c_str(), run_s);

@@ -9,7 +9,9 @@
 #include "avslam/core/se2.h"
 #include "avslam/estimator/laser_slam2d.h"
 #include "avslam/tools/carmen_log.h"
+#include "avslam/tools/laser2d_output.h"
 #include "laser2d/sim_room.h"
+#include "support/data.h"
 
 namespace avslam {
 namespace {
@@ -62,6 +64,69 @@ TEST(LaserSlam2D, TwoLapsInSimulatedRoom) {
   EXPECT_LT(slam.trans_mean, 0.03);
   EXPECT_LT(slam.rot_mean_deg, 0.5);
   EXPECT_GT(odo.trans_mean, 5 * slam.trans_mean);
+}
+
+std::vector<Eigen::Vector2d> Segment(Eigen::Vector2d a, Eigen::Vector2d b, double step) {
+  std::vector<Eigen::Vector2d> p;
+  const int n = static_cast<int>((b - a).norm() / step);
+  for (int i = 0; i <= n; ++i) p.push_back(a + (b - a) * (static_cast<double>(i) / n));
+  return p;
+}
+
+TEST(TranslationConstraint2D, CorridorRoomAndLShape) {
+  // Two parallel walls: every normal is along y, a shift along x is free.
+  auto corridor = Segment({-5, -1}, {5, -1}, 0.05);
+  const auto other = Segment({-5, 1}, {5, 1}, 0.05);
+  corridor.insert(corridor.end(), other.begin(), other.end());
+  EXPECT_LT(TranslationConstraint2D(corridor, 0.25), 1e-6);
+  // A square room: as many normals along x as along y.
+  std::vector<Eigen::Vector2d> room;
+  const std::vector<Eigen::Vector2d> c = {{0, 0}, {4, 0}, {4, 4}, {0, 4}};
+  for (int i = 0; i < 4; ++i) {
+    const auto s = Segment(c[i], c[(i + 1) % 4], 0.05);
+    room.insert(room.end(), s.begin(), s.end());
+  }
+  EXPECT_GT(TranslationConstraint2D(room, 0.25), 0.95);
+  // An L of a 4 m and a 1 m wall: normals in the ratio of the lengths,
+  // 1 : 4, up to the few points at the corner whose neighbours turn.
+  auto ell = Segment({0, 0}, {4, 0}, 0.05);
+  const auto leg = Segment({0, 0.05}, {0, 1}, 0.05);
+  ell.insert(ell.end(), leg.begin(), leg.end());
+  EXPECT_NEAR(TranslationConstraint2D(ell, 0.25), 0.25, 0.03);
+}
+
+// The end of the MIT CSAIL log returns to its start about 30 m away from
+// where the scan-matching chain puts it: only the global search finds that
+// loop (the proximity search looks 4 m around). Before it the relation
+// error was 1.72 +- 6.88 m (docs/laser2d.md).
+TEST(LaserSlam2DReal, CsailEndToStartClosureFoundByTheGlobalSearch) {
+  AVSLAM_REQUIRE_DATA(log_path, "laser2d/radish/mit-csail.clf.bz2");
+  AVSLAM_REQUIRE_DATA(rel_path, "laser2d/radish/mit-csail.relations");
+  const auto scans = ScansFromCarmen(ReadCarmenLog(log_path));
+  const LaserSlam2DResult r = RunLaserSlam2D(scans, LaserSlam2DOptions());
+  EXPECT_GE(r.global_loops_accepted, 3);
+  const RelationErrors e = EvaluateRelations(r.t_s, r.T_W_R, ReadRelations(rel_path));
+  EXPECT_EQ(e.missing, 0);
+  EXPECT_LT(e.trans_mean, 0.08);
+  LaserSlam2DOptions off;
+  off.global_loops = false;
+  const LaserSlam2DResult r0 = RunLaserSlam2D(scans, off);
+  EXPECT_EQ(r0.global_loops_accepted, 0);
+  EXPECT_GT(EvaluateRelations(r0.t_s, r0.T_W_R, ReadRelations(rel_path)).trans_mean, 1.0);
+}
+
+// ACES has long self-similar corridors: tight ICP fits 30-48 m away from the
+// estimate, some of them agreeing with each other. The degeneracy test must
+// turn every one of them down, leaving the result of the proximity loops.
+TEST(LaserSlam2DReal, AcesCorridorFitsAreNotTakenForLoops) {
+  AVSLAM_REQUIRE_DATA(log_path, "laser2d/radish/aces.clf.bz2");
+  AVSLAM_REQUIRE_DATA(rel_path, "laser2d/radish/aces.relations");
+  const auto scans = ScansFromCarmen(ReadCarmenLog(log_path));
+  const LaserSlam2DResult r = RunLaserSlam2D(scans, LaserSlam2DOptions());
+  EXPECT_EQ(r.global_loops_accepted, 0);
+  EXPECT_GT(r.global_degenerate, 0);  // the corridor fits were there, and refused
+  const RelationErrors e = EvaluateRelations(r.t_s, r.T_W_R, ReadRelations(rel_path));
+  EXPECT_LT(e.trans_mean, 0.06);
 }
 
 }  // namespace

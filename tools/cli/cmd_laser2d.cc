@@ -20,7 +20,9 @@ const char kHelp[] = R"(usage: avslam laser2d --log FILE.clf[.bz2] [options]
 
 2-D Lidar SLAM on a CARMEN log (FLASER or ROBOTLASER1 with odometry): ICP
 scan matching against recent keyframes initialised from odometry, loop
-closures by proximity verified by ICP fitness (Huber kernel), pose-graph
+closures by proximity verified by ICP fitness (Huber kernel), a global
+search for first revisits beyond the proximity radius (ICP under 12 headings,
+a degeneracy test against corridors, agreement of 3 matches), pose-graph
 optimisation, occupancy map. With --relations, prints the relation errors of
 Kuemmerle et al. (2009) for the optimised, scan-matching-only and
 odometry-only trajectories.
@@ -111,6 +113,8 @@ int Run(const std::vector<std::string>& argv) {
   std::printf("log        %s: %zu scans, %zu keyframes\n", log_path.c_str(), scans.size(), r.keyframes.size());
   std::printf("matching   %d accepted, %d rejected; loops %d accepted of %d tried; %d optimisations\n",
               r.matches_accepted, r.matches_rejected, r.loops_accepted, r.loops_tried, r.optimizations);
+  std::printf("global     %d ICP fits, %d refused as degenerate (corridors), %d added as loops after agreeing\n",
+              r.global_matches, r.global_degenerate, r.global_loops_accepted);
   std::printf("run        %.2f s\n", run_s);
   // Exactly the keys of issue 11 (squared errors and the scan-matching-only
   // chain are printed on stdout).

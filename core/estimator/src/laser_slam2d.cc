@@ -1,8 +1,12 @@
 #include "avslam/estimator/laser_slam2d.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <queue>
 #include <unordered_map>
 
 #include "avslam/core/grid_key.h"
@@ -53,6 +57,86 @@ struct Edge {
   int a, b;
   Eigen::Vector3d z;
   bool loop;
+  bool global = false;  ///< a loop of the global search: no Huber kernel
+};
+
+/// Rotation-invariant place signature: histogram of the ranges of a scan's
+/// points (32 bins of 0.5 m), normalised to sum 1.
+std::vector<double> RangeHistogram(const std::vector<Eigen::Vector2d>& p) {
+  std::vector<double> h(32, 0.0);
+  for (const auto& x : p) h[std::min<std::size_t>(31, static_cast<std::size_t>(x.norm() / 0.5))] += 1.0;
+  const double n = std::max<double>(1.0, static_cast<double>(p.size()));
+  for (double& v : h) v /= n;
+  return h;
+}
+
+double HistogramDistance(const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) d += std::abs(a[i] - b[i]);
+  return d;
+}
+
+/// Shortest-path length (metres of edge translation, plus 0.05 per edge so
+/// that turns on the spot count) from keyframe src to every keyframe, over
+/// all edges in both directions (Dijkstra).
+std::vector<double> GraphDistances(int src, int n, const std::vector<Edge>& edges) {
+  std::vector<std::vector<std::pair<int, double>>> adj(n);
+  for (const Edge& e : edges) {
+    if (e.a >= n || e.b >= n) continue;
+    const double w = e.z.head<2>().norm() + 0.05;
+    adj[e.a].push_back({e.b, w});
+    adj[e.b].push_back({e.a, w});
+  }
+  std::vector<double> d(n, std::numeric_limits<double>::infinity());
+  std::priority_queue<std::pair<double, int>, std::vector<std::pair<double, int>>, std::greater<>> q;
+  d[src] = 0.0;
+  q.push({0.0, src});
+  while (!q.empty()) {
+    const auto [du, u] = q.top();
+    q.pop();
+    if (du > d[u]) continue;
+    for (const auto& [v, w] : adj[u])
+      if (du + w < d[v]) {
+        d[v] = du + w;
+        q.push({d[v], v});
+      }
+  }
+  return d;
+}
+
+}  // namespace
+
+double TranslationConstraint2D(const std::vector<Eigen::Vector2d>& pts, double radius_m) {
+  Eigen::Matrix2d M = Eigen::Matrix2d::Zero();
+  const double r2 = radius_m * radius_m;
+  for (const Eigen::Vector2d& p : pts) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d C = Eigen::Matrix2d::Zero();
+    int n = 0;
+    for (const Eigen::Vector2d& q : pts)  // small sets (a few hundred points)
+      if ((q - p).squaredNorm() <= r2) {
+        mean += q;
+        C += q * q.transpose();
+        ++n;
+      }
+    if (n < 4) continue;
+    mean /= n;
+    C = C / n - mean * mean.transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
+    const Eigen::Vector2d normal = es.eigenvectors().col(0);
+    M += normal * normal.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(M);
+  return es.eigenvalues()[1] > 0 ? es.eigenvalues()[0] / es.eigenvalues()[1] : 0.0;
+}
+
+namespace {
+
+/// A verified global match waiting for the consistency check: keyframe k
+/// seen from keyframe j, z = T_J_K.
+struct GlobalMatch {
+  int k, j;
+  Eigen::Vector3d z;
 };
 
 }  // namespace
@@ -66,6 +150,9 @@ LaserSlam2DResult RunLaserSlam2D(const std::vector<LaserScan2D>& scans, const La
   std::vector<int> scan_kf(n, 0);
   std::vector<Eigen::Vector3d> scan_rel(n, Eigen::Vector3d::Zero());  // T_K_R
   std::vector<Edge> edges;
+  std::vector<std::vector<double>> kf_hist;  // RangeHistogram per keyframe
+  std::vector<GlobalMatch> pending;          // global matches awaiting agreement
+  int last_loop_kf = 0;                      // newest keyframe that closed a loop
   const Eigen::Matrix3d odom_info = Information(o.odom_sigma_xy_m, o.odom_sigma_theta_rad);
   const Eigen::Matrix3d loop_info = Information(o.loop_sigma_xy_m, o.loop_sigma_theta_rad);
 
@@ -89,12 +176,12 @@ LaserSlam2DResult RunLaserSlam2D(const std::vector<LaserScan2D>& scans, const La
     }
     int unrobust = 0;
     for (const Edge& e : edges)
-      if (!e.loop) {
-        g.e2.push_back({e.a, e.b, e.z, odom_info});
+      if (!e.loop || e.global) {
+        g.e2.push_back({e.a, e.b, e.z, e.loop ? loop_info : odom_info});
         ++unrobust;
       }
     for (const Edge& e : edges)
-      if (e.loop) g.e2.push_back({e.a, e.b, e.z, loop_info});
+      if (e.loop && !e.global) g.e2.push_back({e.a, e.b, e.z, loop_info});
     PoseGraphOptions po;
     po.robust_kernel = "huber";
     po.robust_delta = o.huber_delta;
@@ -111,8 +198,161 @@ LaserSlam2DResult RunLaserSlam2D(const std::vector<LaserScan2D>& scans, const La
     res.final_chi2 = r.final_cost;
   };
 
+  // Proximity loop search at keyframe k (candidates within
+  // loop_search_radius_m in the current estimate); true when a loop was
+  // added. skip_linked: leave out candidates next to a keyframe that already
+  // has a loop edge with k (the final pass).
+  auto local_loops = [&](int k, bool skip_linked) {
+    const Eigen::Vector3d T_W_K = kf_pose[k];
+    const std::vector<Eigen::Vector2d>& src = kf_points[k];
+    std::vector<std::pair<double, int>> cand;
+    for (int j = 0; j + o.loop_min_separation_keyframes < k; ++j) {
+      const double d = (kf_pose[j].head<2>() - T_W_K.head<2>()).norm();
+      if (d < o.loop_search_radius_m) cand.push_back({d, j});
+    }
+    std::sort(cand.begin(), cand.end());
+    std::vector<int> tried;
+    if (skip_linked)
+      for (const Edge& e : edges)
+        if (e.loop && e.b == k) tried.push_back(e.a);
+    const std::size_t already = tried.size();
+    bool closed = false;
+    for (const auto& [d, j] : cand) {
+      (void)d;
+      if (static_cast<int>(tried.size() - already) >= o.loop_max_candidates) break;
+      bool near_tried = false;
+      for (int t : tried) near_tried |= std::abs(t - j) <= 2 * o.loop_map_half_width;
+      if (near_tried) continue;
+      tried.push_back(j);
+      ++res.loops_tried;
+      const std::vector<Eigen::Vector2d> target = local_map(j - o.loop_map_half_width, j + o.loop_map_half_width);
+      const PointGrid2D loop_coarse(target, o.loop_icp_coarse.max_correspondence_distance_m);
+      const PointGrid2D loop_fine(target, o.loop_icp_fine.max_correspondence_distance_m);
+      Icp2DResult f;
+      double best = 1e18;
+      for (double dth : o.loop_rotation_hypotheses_rad) {
+        const Eigen::Vector3d init(T_W_K[0], T_W_K[1], T_W_K[2] + dth);
+        const Icp2DResult c = AlignIcp2D(src, loop_coarse, init, o.loop_icp_coarse);
+        if (c.pairs < o.loop_icp_coarse.min_pairs) continue;
+        const Icp2DResult fi = AlignIcp2D(src, loop_fine, c.T_T_S, o.loop_icp_fine);
+        if (fi.pairs < o.loop_icp_fine.min_pairs) continue;
+        const double score = fi.rmse_m / std::max(1e-3, fi.inlier_ratio);
+        if (score < best) {
+          best = score;
+          f = fi;
+        }
+      }
+      if (f.pairs < o.loop_icp_fine.min_pairs || f.rmse_m > o.loop_max_rmse_m ||
+          f.inlier_ratio < o.loop_min_inlier_ratio)
+        continue;
+      edges.push_back({j, k, BetweenSE2(kf_pose[j], f.T_T_S), true});
+      res.loops.push_back({j, k});
+      ++res.loops_accepted;
+      closed = true;
+    }
+    return closed;
+  };
+
+  // Global loop search at keyframe k (LaserSlam2DOptions::global_loops); true
+  // when agreeing matches were added as loop edges.
+  auto global_search = [&](int k) {
+    const int m = static_cast<int>(kf_pose.size());
+    const std::vector<double> gd = GraphDistances(k, m, edges);
+    std::vector<std::pair<double, int>> cand;
+    for (int j = 0; j < k; ++j) {
+      if (!(gd[j] >= o.global_min_graph_distance_m)) continue;
+      const double d = (kf_pose[j].head<2>() - kf_pose[k].head<2>()).norm();
+      if (d > std::min(o.global_max_radius_m, o.global_drift_fraction * gd[j])) continue;
+      cand.push_back({HistogramDistance(kf_hist[k], kf_hist[j]), j});
+    }
+    if (cand.empty()) return false;
+    std::sort(cand.begin(), cand.end());
+    // Query: the last few keyframes, in k's frame.
+    std::vector<Eigen::Vector2d> query = local_map(k - o.global_query_keyframes + 1, k);
+    {
+      const Eigen::Matrix2d Rt = Rot2(kf_pose[k][2]).transpose();
+      for (auto& p : query) p = Rt * (p - kf_pose[k].head<2>());
+    }
+    // The heading search runs on a sparser copy (a quarter of the points).
+    const std::vector<Eigen::Vector2d> query_coarse = VoxelDownsample2D(query, o.global_coarse_voxel_m);
+    std::vector<int> tried;
+    bool matched = false;
+    double query_constraint = -1.0;
+    for (const auto& [h, j] : cand) {
+      (void)h;
+      if (static_cast<int>(tried.size()) >= o.global_max_candidates) break;
+      bool near_tried = false;
+      for (int t : tried) near_tried |= std::abs(t - j) <= 2 * o.loop_map_half_width;
+      if (near_tried) continue;
+      tried.push_back(j);
+      const std::vector<Eigen::Vector2d> target = local_map(j - o.loop_map_half_width, j + o.loop_map_half_width);
+      const PointGrid2D coarse(target, o.global_icp_coarse.max_correspondence_distance_m);
+      const PointGrid2D fine(target, o.loop_icp_fine.max_correspondence_distance_m);
+      Icp2DResult best;
+      double best_score = 1e18;
+      for (int hh = 0; hh < o.global_heading_hypotheses; ++hh) {
+        const Eigen::Vector3d init(kf_pose[j][0], kf_pose[j][1], 2.0 * M_PI * hh / o.global_heading_hypotheses);
+        const Icp2DResult c = AlignIcp2D(query_coarse, coarse, init, o.global_icp_coarse);
+        if (c.pairs < o.global_icp_coarse.min_pairs) continue;
+        const double score = c.rmse_m / std::max(1e-3, c.inlier_ratio);
+        if (score < best_score) {
+          best_score = score;
+          best = c;
+        }
+      }
+      if (best.pairs < o.global_icp_coarse.min_pairs) continue;
+      const Icp2DResult f = AlignIcp2D(query, fine, best.T_T_S, o.loop_icp_fine);
+      if (f.pairs < o.loop_icp_fine.min_pairs || f.rmse_m > o.global_max_rmse_m ||
+          f.inlier_ratio < o.global_min_inlier_ratio)
+        continue;
+      // A corridor fits anywhere along itself; only a query whose walls face
+      // several ways can place the robot (computed once, for the first fit).
+      if (query_constraint < 0) query_constraint = TranslationConstraint2D(query, o.global_normal_radius_m);
+      if (query_constraint < o.global_min_translation_constraint) {
+        ++res.global_degenerate;
+        break;  // the same query against any candidate
+      }
+      ++res.global_matches;
+      pending.push_back({k, j, BetweenSE2(kf_pose[j], f.T_T_S)});
+      matched = true;
+      break;
+    }
+    if (!matched) return false;
+    // Consistency: earlier matches (other keyframes, recent) whose relative
+    // pose to this one in the matched map equals that in the estimate.
+    pending.erase(std::remove_if(pending.begin(), pending.end(),
+                                 [&](const GlobalMatch& g) { return g.k < k - o.global_consistency_window_keyframes; }),
+                  pending.end());
+    const GlobalMatch& now = pending.back();
+    const Eigen::Vector3d T_now = ComposeSE2(kf_pose[now.j], now.z);
+    std::vector<GlobalMatch> agree = {now};
+    for (std::size_t i = 0; i + 1 < pending.size(); ++i) {
+      const GlobalMatch& g = pending[i];
+      if (g.k == now.k || std::any_of(agree.begin(), agree.end(), [&](const GlobalMatch& a) { return a.k == g.k; }))
+        continue;
+      const Eigen::Vector3d rel_map = BetweenSE2(ComposeSE2(kf_pose[g.j], g.z), T_now);
+      const Eigen::Vector3d rel_est = BetweenSE2(kf_pose[g.k], kf_pose[now.k]);
+      if ((rel_map.head<2>() - rel_est.head<2>()).norm() <= o.global_consistency_xy_m &&
+          std::abs(WrapAngle(rel_map[2] - rel_est[2])) <= o.global_consistency_theta_rad)
+        agree.push_back(g);
+    }
+    if (static_cast<int>(agree.size()) < o.global_consistent_matches) return false;
+    for (const GlobalMatch& g : agree) {
+      edges.push_back({g.j, g.k, g.z, true, true});
+      res.loops.push_back({g.j, g.k});
+      ++res.loops_accepted;
+      ++res.global_loops_accepted;
+    }
+    AVSLAM_LOG(kInfo) << "laser2d: global loop closure at keyframe " << k << ": " << agree.size()
+                      << " agreeing matches, keyframe " << now.k << " -> " << now.j << ", correction "
+                      << (T_now.head<2>() - kf_pose[now.k].head<2>()).norm() << " m";
+    pending.clear();
+    return true;
+  };
+
   // First scan = first keyframe, at the origin of W.
   kf_points.push_back(VoxelDownsample2D(scans[0].points_R, o.voxel_m));
+  kf_hist.push_back(RangeHistogram(kf_points.back()));
   kf_pose.push_back(Eigen::Vector3d::Zero());
   res.keyframes.push_back(0);
   PointGrid2D map_grid(local_map(0, 0), o.tracking_icp.max_correspondence_distance_m);
@@ -176,53 +416,17 @@ LaserSlam2DResult RunLaserSlam2D(const std::vector<LaserScan2D>& scans, const La
     // New keyframe.
     const int k = k_last + 1;
     kf_points.push_back(src);
+    kf_hist.push_back(RangeHistogram(src));
     kf_pose.push_back(T_W_R);
     res.keyframes.push_back(s);
     scan_kf[s] = k;
     edges.push_back({k_last, k, rel, false});
     bool closed = false;
-    if (k % o.loop_interval_keyframes == 0 && k > o.loop_min_separation_keyframes) {
-      std::vector<std::pair<double, int>> cand;
-      for (int j = 0; j + o.loop_min_separation_keyframes < k; ++j) {
-        const double d = (kf_pose[j].head<2>() - T_W_R.head<2>()).norm();
-        if (d < o.loop_search_radius_m) cand.push_back({d, j});
-      }
-      std::sort(cand.begin(), cand.end());
-      std::vector<int> tried;
-      for (const auto& [d, j] : cand) {
-        (void)d;
-        if (static_cast<int>(tried.size()) >= o.loop_max_candidates) break;
-        bool near_tried = false;
-        for (int t : tried) near_tried |= std::abs(t - j) <= 2 * o.loop_map_half_width;
-        if (near_tried) continue;
-        tried.push_back(j);
-        ++res.loops_tried;
-        const std::vector<Eigen::Vector2d> target = local_map(j - o.loop_map_half_width, j + o.loop_map_half_width);
-        const PointGrid2D loop_coarse(target, o.loop_icp_coarse.max_correspondence_distance_m);
-        const PointGrid2D loop_fine(target, o.loop_icp_fine.max_correspondence_distance_m);
-        Icp2DResult f;
-        double best = 1e18;
-        for (double dth : o.loop_rotation_hypotheses_rad) {
-          const Eigen::Vector3d init(T_W_R[0], T_W_R[1], T_W_R[2] + dth);
-          const Icp2DResult c = AlignIcp2D(src, loop_coarse, init, o.loop_icp_coarse);
-          if (c.pairs < o.loop_icp_coarse.min_pairs) continue;
-          const Icp2DResult fi = AlignIcp2D(src, loop_fine, c.T_T_S, o.loop_icp_fine);
-          if (fi.pairs < o.loop_icp_fine.min_pairs) continue;
-          const double score = fi.rmse_m / std::max(1e-3, fi.inlier_ratio);
-          if (score < best) {
-            best = score;
-            f = fi;
-          }
-        }
-        if (f.pairs < o.loop_icp_fine.min_pairs || f.rmse_m > o.loop_max_rmse_m ||
-            f.inlier_ratio < o.loop_min_inlier_ratio)
-          continue;
-        edges.push_back({j, k, BetweenSE2(kf_pose[j], f.T_T_S), true});
-        res.loops.push_back({j, k});
-        ++res.loops_accepted;
-        closed = true;
-      }
-    }
+    if (k % o.loop_interval_keyframes == 0 && k > o.loop_min_separation_keyframes) closed = local_loops(k, false);
+    if (o.global_loops && !closed && k % o.global_interval_keyframes == 0 && k - last_loop_kf >= o.global_idle_keyframes &&
+        global_search(k))
+      closed = true;
+    if (closed) last_loop_kf = k;
     if (closed) optimize();
     T_W_prev = kf_pose[k];
     {
@@ -230,6 +434,14 @@ LaserSlam2DResult RunLaserSlam2D(const std::vector<LaserScan2D>& scans, const La
       map_grid = PointGrid2D(pts, o.tracking_icp.max_correspondence_distance_m);
       coarse_grid = PointGrid2D(pts, o.tracking_icp_coarse.max_correspondence_distance_m);
     }
+  }
+  // A global closure corrects the map by metres after the proximity search
+  // has passed the places it joins; search them again in the corrected map.
+  if (res.global_loops_accepted > 0) {
+    bool added = false;
+    for (int k = o.loop_min_separation_keyframes + 1; k < static_cast<int>(kf_pose.size()); ++k)
+      if (k % o.loop_interval_keyframes == 0) added |= local_loops(k, true);
+    if (added) optimize();
   }
   optimize();
 

@@ -67,6 +67,49 @@ struct LaserSlam2DOptions {
   double loop_sigma_xy_m = 0.05;
   double loop_sigma_theta_rad = 0.01;
   double huber_delta = 1.0;           ///< whitened units
+  /// Global loop search: first revisits that drift has carried beyond
+  /// loop_search_radius_m. Every global_interval_keyframes-th keyframe k looks
+  /// at keyframes j that are far from k along the graph (shortest path over
+  /// the scan-matching chain and accepted loops, >= global_min_graph_distance_m)
+  /// yet within global_drift_fraction x that distance of k in the estimate
+  /// (capped at global_max_radius_m): a first revisit, as far as the graph
+  /// knows. The global_max_candidates most similar by range histogram are
+  /// matched by coarse-to-fine ICP from j's position under
+  /// global_heading_hypotheses headings; a fit must be tight and its query
+  /// not degenerate (below). A match alone is not trusted (a corridor fits
+  /// many places): it waits until global_consistent_matches
+  /// matches of distinct keyframes within global_consistency_window_keyframes
+  /// agree on the correction (their relative poses in the matched map equal
+  /// those in the estimate, within global_consistency_xy_m and
+  /// global_consistency_theta_rad), as a loop must hold for consecutive
+  /// keyframes (the consistency check of place recognition, e.g. Mur-Artal
+  /// et al., ORB-SLAM, IEEE T-RO 2015, Sec. VI-A). The agreeing matches are
+  /// then added without the Huber kernel, which would not let one edge move a
+  /// chain by tens of metres.
+  bool global_loops = true;
+  int global_interval_keyframes = 3;
+  /// Only while lost to the map: no loop closed in this many keyframes.
+  int global_idle_keyframes = 0;
+  double global_min_graph_distance_m = 30.0;
+  double global_drift_fraction = 0.5;
+  double global_max_radius_m = 50.0;
+  int global_max_candidates = 3;
+  int global_heading_hypotheses = 12;
+  int global_query_keyframes = 3;     ///< query = keyframes k-q+1..k, in k's frame
+  Icp2DOptions global_icp_coarse = {30, 1.5, 0.8, 1e-4, 1e-5, 15};
+  double global_coarse_voxel_m = 0.2;  ///< query downsampling for the heading search
+  double global_max_rmse_m = 0.03;
+  double global_min_inlier_ratio = 0.9;
+  /// A fitting query must also pin down translation in every direction:
+  /// smaller / larger eigenvalue of sum n n^T over its point normals (PCA
+  /// within global_normal_radius_m) at least this (a corridor gives < 0.1;
+  /// Zhang et al., ICRA 2016, on degeneracy).
+  double global_min_translation_constraint = 0.3;
+  double global_normal_radius_m = 0.25;
+  int global_consistent_matches = 3;
+  int global_consistency_window_keyframes = 30;
+  double global_consistency_xy_m = 0.3;
+  double global_consistency_theta_rad = 0.05;
   /// LM stopping rule of each keyframe-graph optimisation.
   double optimizer_function_tolerance = 1e-6;
   /// Called after each scan (scans done, total); for progress display only.
@@ -83,12 +126,26 @@ struct LaserSlam2DResult {
   std::vector<std::pair<int, int>> loops;      ///< accepted loop edges (keyframe indices)
   int matches_accepted = 0, matches_rejected = 0;  ///< tracking ICP
   int loops_tried = 0, loops_accepted = 0;
+  /// Global search: ICP-verified matches, and matches added as loops after
+  /// the consistency check (their edges are in loops too).
+  int global_matches = 0, global_loops_accepted = 0;
+  int global_degenerate = 0;  ///< fitting queries rejected as degenerate (corridors)
   int optimizations = 0;
   double final_chi2 = 0.0;
 };
 
 /// Runs the pipeline over scans in time order.
 LaserSlam2DResult RunLaserSlam2D(const std::vector<LaserScan2D>& scans, const LaserSlam2DOptions& options);
+
+/// How well a point set pins down a planar translation: the smaller over the
+/// larger eigenvalue of sum n n^T over its points' normals (PCA of the
+/// neighbours within radius_m; points with fewer than 4 are skipped). 0 for
+/// parallel walls (a corridor: every normal across it, so a shift along it
+/// costs a point-to-line alignment nothing), 1 when the normals are spread
+/// evenly. The degeneracy measure of Zhang, Kaess and Singh, "On degeneracy
+/// of optimization-based state estimation problems" (ICRA 2016), for the
+/// translational part. O(n^2): for a few hundred points.
+double TranslationConstraint2D(const std::vector<Eigen::Vector2d>& pts, double radius_m);
 
 /// Voxel-grid downsampling (one point, the centroid, per cell).
 std::vector<Eigen::Vector2d> VoxelDownsample2D(const std::vector<Eigen::Vector2d>& points, double cell_m);
