@@ -107,9 +107,10 @@ TEST(LaserSlam2DReal, CsailEndToStartClosureFoundByTheGlobalSearch) {
   EXPECT_GE(r.global_loops_accepted, 3);
   const RelationErrors e = EvaluateRelations(r.t_s, r.T_W_R, ReadRelations(rel_path));
   EXPECT_EQ(e.missing, 0);
-  EXPECT_LT(e.trans_mean, 0.08);
+  EXPECT_LT(e.trans_mean, 0.06);
   LaserSlam2DOptions off;
   off.global_loops = false;
+  off.final_loop_passes = 0;  // the final passes cannot reach a loop 30 m off either
   const LaserSlam2DResult r0 = RunLaserSlam2D(scans, off);
   EXPECT_EQ(r0.global_loops_accepted, 0);
   EXPECT_GT(EvaluateRelations(r0.t_s, r0.T_W_R, ReadRelations(rel_path)).trans_mean, 1.0);

@@ -435,13 +435,16 @@ LaserSlam2DResult RunLaserSlam2D(const std::vector<LaserScan2D>& scans, const La
       coarse_grid = PointGrid2D(pts, o.tracking_icp_coarse.max_correspondence_distance_m);
     }
   }
-  // A global closure corrects the map by metres after the proximity search
-  // has passed the places it joins; search them again in the corrected map.
-  if (res.global_loops_accepted > 0) {
+  // Loops the proximity search missed while the map was still wrong (a
+  // global closure corrects it by metres; every closure by centimetres):
+  // search every keyframe again in the final map until a pass adds nothing.
+  for (int pass = 0; pass < o.final_loop_passes; ++pass) {
     bool added = false;
     for (int k = o.loop_min_separation_keyframes + 1; k < static_cast<int>(kf_pose.size()); ++k)
-      if (k % o.loop_interval_keyframes == 0) added |= local_loops(k, true);
-    if (added) optimize();
+      added |= local_loops(k, true);
+    if (!added) break;
+    optimize();
+    ++res.final_loop_passes;
   }
   optimize();
 

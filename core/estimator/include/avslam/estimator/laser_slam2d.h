@@ -110,6 +110,12 @@ struct LaserSlam2DOptions {
   int global_consistency_window_keyframes = 30;
   double global_consistency_xy_m = 0.3;
   double global_consistency_theta_rad = 0.05;
+  /// After the run: up to this many passes of the proximity search over
+  /// every keyframe in the final map (leaving out places a keyframe is
+  /// already linked to), each followed by an optimisation, until a pass
+  /// adds no loop. Loops missed while the map was still off (by metres
+  /// before a global closure, by centimetres before any other) are found.
+  int final_loop_passes = 4;
   /// LM stopping rule of each keyframe-graph optimisation.
   double optimizer_function_tolerance = 1e-6;
   /// Called after each scan (scans done, total); for progress display only.
@@ -130,6 +136,7 @@ struct LaserSlam2DResult {
   /// the consistency check (their edges are in loops too).
   int global_matches = 0, global_loops_accepted = 0;
   int global_degenerate = 0;  ///< fitting queries rejected as degenerate (corridors)
+  int final_loop_passes = 0;  ///< final proximity passes that added loops
   int optimizations = 0;
   double final_chi2 = 0.0;
 };
