@@ -28,7 +28,7 @@ namespace {
 /// The kernel's THP mode: the bracketed word of
 /// /sys/kernel/mm/transparent_hugepage/enabled ("always", "madvise", "never"),
 /// or "" when the file is missing.
-std::string ThpMode() {
+[[maybe_unused]] std::string ThpMode() {  // unused without glibc or under ASan
   std::ifstream in("/sys/kernel/mm/transparent_hugepage/enabled");
   std::string line;
   if (!std::getline(in, line)) return "";

@@ -18,7 +18,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       const double* v = &p.lat;
       for (int i = 0; i < 25; ++i) fuzz::CheckFinite(v[i], "non-finite OXTS field");
       const auto states = OxtsToNavStates({p, p});
-      fuzz::CheckFinite(states[1].p_W.norm(), "non-finite OXTS position");
+      // Per component: the norm of finite large coordinates can overflow.
+      for (int k = 0; k < 3; ++k) fuzz::CheckFinite(states[1].p_W(k), "non-finite OXTS position");
     });
     fuzz::ExpectOnlyInputError([&] { ParseKittiDateTime(l, "fuzz", line); });
     start = end + 1;
