@@ -76,6 +76,7 @@ double Median(std::vector<double> v) {
 struct Run {
   double init_s = 0, solve_s = 0, cold_cpu = 0, warm_cpu = 0, reach_cpu = -1, chi2 = 0;
   int iterations = 0;
+  int unused = 0;  // no padding bytes go through the pipe uninitialised
 };
 
 /// Runs f in a forked child and returns its Run, or nothing when the child
@@ -86,7 +87,11 @@ std::optional<Run> InChild(F f) {
   if (pipe(fd) != 0) return std::nullopt;
   std::fflush(stdout);
   const pid_t pid = fork();
-  if (pid < 0) return std::nullopt;
+  if (pid < 0) {
+    close(fd[0]);
+    close(fd[1]);
+    return std::nullopt;
+  }
   if (pid == 0) {
     close(fd[0]);
     int code = 0;

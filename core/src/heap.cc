@@ -59,8 +59,17 @@ HugePageHeap Setup(std::size_t reserve_bytes) {
   // The trim threshold must exceed the reserve, or the free below hands it
   // straight back.
   const long trim = std::min<long>(INT_MAX, static_cast<long>(2 * reserve_bytes + (std::size_t{64} << 20)));
+  // On any failure below, glibc's defaults come back (65536 mmaps, 128 KiB
+  // trim threshold) and the reserve is returned; only the dynamic mmap
+  // threshold, which any explicit mallopt switches off, stays off.
+  auto undo = [](const char* why) {
+    mallopt(M_MMAP_MAX, 65536);
+    mallopt(M_TRIM_THRESHOLD, 128 * 1024);
+    malloc_trim(0);
+    return std::string(why) + "; glibc's mmap and trim defaults restored";
+  };
   if (mallopt(M_MMAP_MAX, 0) != 1 || mallopt(M_TRIM_THRESHOLD, static_cast<int>(trim)) != 1) {
-    r.detail = "mallopt refused M_MMAP_MAX / M_TRIM_THRESHOLD: heap left as it is";
+    r.detail = undo("mallopt refused M_MMAP_MAX / M_TRIM_THRESHOLD");
     return r;
   }
   // The reserve starts inside the old top chunk, below the old break, and
@@ -73,14 +82,14 @@ HugePageHeap Setup(std::size_t reserve_bytes) {
   const std::uintptr_t start = std::min(pa, b0);
   std::free(p);
   if (!from_brk) {
-    r.detail = "the reserve did not come from the brk heap: no huge pages";
+    r.detail = undo("the reserve did not come from the brk heap: no huge pages");
     return r;
   }
   const std::uintptr_t page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
   const std::uintptr_t lo = (start + kHuge - 1) & ~(kHuge - 1);
   const std::uintptr_t hi = b1 & ~(page - 1);
   if (hi <= lo || madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE) != 0) {
-    r.detail = "madvise(MADV_HUGEPAGE) failed on the heap: no huge pages";
+    r.detail = undo("madvise(MADV_HUGEPAGE) failed on the heap: no huge pages");
     return r;
   }
   r.active = true;
@@ -96,15 +105,23 @@ HugePageHeap Setup(std::size_t reserve_bytes) {
 }  // namespace
 
 namespace {
-std::once_flag g_once;
+std::mutex g_mutex;  // guards g_done and g_result
+bool g_done = false;
 HugePageHeap g_result{false, 0, "not requested by the program"};
 }  // namespace
 
 HugePageHeap KeepHeapInHugePages(std::size_t reserve_bytes) {
-  std::call_once(g_once, [&] { g_result = Setup(reserve_bytes); });
+  const std::lock_guard<std::mutex> lock(g_mutex);
+  if (!g_done) {
+    g_result = Setup(reserve_bytes);
+    g_done = true;
+  }
   return g_result;
 }
 
-HugePageHeap HeapStatus() { return g_result; }
+HugePageHeap HeapStatus() {
+  const std::lock_guard<std::mutex> lock(g_mutex);
+  return g_result;
+}
 
 }  // namespace avslam

@@ -5,6 +5,7 @@
 #include "avslam/core/heap.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdint>
@@ -34,7 +35,7 @@ std::string ThpMode() {
   std::string line;
   std::getline(in, line);
   const auto a = line.find('['), b = line.find(']');
-  return a != std::string::npos && b != std::string::npos ? line.substr(a + 1, b - a - 1) : "";
+  return a != std::string::npos && b != std::string::npos && b > a ? line.substr(a + 1, b - a - 1) : "";
 }
 
 struct Vma {
@@ -109,9 +110,67 @@ int CheckInChild() {
   return 0;
 }
 
+/// Whether KeepHeapInHugePages can take effect in a child of this process
+/// (it declines, and says why, under valgrind or a low RLIMIT_DATA, without
+/// glibc...); the reason when it cannot.
+std::string WhyNotInChild() {
+  int fd[2];
+  if (pipe(fd) != 0) return "pipe failed";
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(fd[0]);
+    close(fd[1]);
+    return "fork failed";
+  }
+  if (pid == 0) {
+    close(fd[0]);
+    const HugePageHeap h = KeepHeapInHugePages(std::size_t{96} << 20);
+    const std::string why = h.active ? "" : h.detail;
+    const ssize_t n = write(fd[1], why.data(), why.size());
+    (void)n;
+    std::_Exit(0);
+  }
+  close(fd[1]);
+  std::string why;
+  char buf[256];
+  ssize_t n;
+  while ((n = read(fd[0], buf, sizeof buf)) > 0) why.append(buf, static_cast<std::size_t>(n));
+  close(fd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return why;
+}
+
 TEST(HugePageHeap, LargeBlocksComeFromAMarkedHeapThatIsKept) {
   const std::string mode = ThpMode();
-  if (!kAsan && (mode.empty() || mode == "never")) GTEST_SKIP() << "kernel THP mode '" << mode << "'";
+  if (!kAsan && (mode.empty() || mode == "never")) {
+    // Huge pages off in the kernel: the call must leave the heap alone.
+    EXPECT_EXIT(
+        {
+          const HugePageHeap h = KeepHeapInHugePages(std::size_t{96} << 20);
+          if (h.active || (h.detail.find("never") == std::string::npos &&
+                           h.detail.find("unavailable") == std::string::npos))
+            std::_Exit(Fail(("should decline, saying why: " + h.detail).c_str()));
+          const std::size_t n = std::size_t{40} << 20;
+          char* big = static_cast<char*>(std::malloc(n));
+          if (big == nullptr) std::_Exit(Fail("malloc"));
+          big[n / 2] = 1;
+          const Vma v = VmaOf(reinterpret_cast<std::uintptr_t>(big) + n / 2);
+          std::_Exit(v.found && v.name != "[heap]" ? 0 : Fail("heap settings changed although declined"));
+        },
+        ::testing::ExitedWithCode(0), "");
+    return;
+  }
+  if (!kAsan) {
+    // On glibc with THP on, only an environment that keeps the reserve off
+    // brk (valgrind, RLIMIT_DATA) makes it decline; that is a skip, and the
+    // reason must say the defaults were restored.
+    const std::string why = WhyNotInChild();
+    if (!why.empty()) {
+      EXPECT_NE(why.find("defaults restored"), std::string::npos) << why;
+      GTEST_SKIP() << "declined here: " << why;
+    }
+  }
   EXPECT_EXIT(std::_Exit(CheckInChild()), ::testing::ExitedWithCode(0), "");
 }
 
@@ -123,6 +182,7 @@ TEST(HugePageHeap, WithoutTheCallLargeBlocksAreMmapped) {
       {
         const std::size_t n = std::size_t{40} << 20;
         char* big = static_cast<char*>(std::malloc(n));
+        if (big == nullptr) std::_Exit(Fail("malloc"));
         big[n / 2] = 1;
         const Vma v = VmaOf(reinterpret_cast<std::uintptr_t>(big) + n / 2);
         const bool mmapped = v.found && v.name != "[heap]";

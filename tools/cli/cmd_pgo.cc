@@ -39,11 +39,13 @@ options:
   --trust-region R     initial LM trust region (default 1e10: Gauss-Newton steps,
                        LM's rejection of bad steps kept)
   The solve is single-threaded: CHOLMOD's OpenMP regions run on the calling
-  thread (core/include/avslam/core/openmp_scope.h). The program keeps its heap
-  in transparent huge pages (AVSLAM_HUGE_PAGES=0 turns that off;
-  core/include/avslam/core/heap.h).
+  thread (core/include/avslam/core/openmp_scope.h).
   --verbose            print Ceres' full solver report
   --poses FILE         write the optimised poses (id x y theta | id x y z qx qy qz qw)
+
+The program keeps its heap in transparent huge pages (a cold solve pays
+fewer page faults); AVSLAM_HUGE_PAGES=0 keeps glibc's default heap
+(core/include/avslam/core/heap.h).
 
 examples (D = ../shared/data/posegraph):
   avslam pgo D/intel.g2o

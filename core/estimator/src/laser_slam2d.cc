@@ -64,7 +64,7 @@ struct Edge {
 /// points (32 bins of 0.5 m), normalised to sum 1.
 std::vector<double> RangeHistogram(const std::vector<Eigen::Vector2d>& p) {
   std::vector<double> h(32, 0.0);
-  for (const auto& x : p) h[std::min<std::size_t>(31, static_cast<std::size_t>(x.norm() / 0.5))] += 1.0;
+  for (const auto& x : p) h[static_cast<std::size_t>(std::min(31.0, x.norm() / 0.5))] += 1.0;
   const double n = std::max<double>(1.0, static_cast<double>(p.size()));
   for (double& v : h) v /= n;
   return h;
@@ -446,7 +446,7 @@ LaserSlam2DResult RunLaserSlam2D(const std::vector<LaserScan2D>& scans, const La
     optimize();
     ++res.final_loop_passes;
   }
-  optimize();
+  if (res.final_loop_passes == 0) optimize();  // a pass that added loops has just optimised
 
   // Outputs per scan.
   res.t_s.resize(n);

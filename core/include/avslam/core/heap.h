@@ -15,17 +15,24 @@
 ///   per-allocation mmap, whose pages are returned and faulted again on every
 ///   solve);
 /// - `mallopt(M_TRIM_THRESHOLD, ...)`: freed memory stays in the process;
-/// - the heap is grown once by `reserve_bytes` of address space (untouched, so
-///   it costs no memory) and that range is marked `madvise(MADV_HUGEPAGE)`.
+/// - the heap is grown once by `reserve_bytes` of address space (untouched,
+///   so it is not resident, though it counts against RLIMIT_AS / RLIMIT_DATA
+///   and, with overcommit disabled, the commit charge) and that range is
+///   marked `madvise(MADV_HUGEPAGE)`.
 ///
 /// It is a decision for the program, not the library: the process keeps its
 /// peak heap until it exits, and resident memory grows in 2 MiB steps. The
 /// `avslam` command line and the pose-graph harness call it at start-up; the
 /// library never does. Call it first thing in `main`, before any thread
-/// starts. Threads other than the main one allocate from their own arenas,
-/// which this does not change. It does nothing (and says why) on non-glibc
-/// systems, under AddressSanitizer (its own allocator), or when the kernel's
-/// THP mode is `never`. See docs/pose-graphs.md for measured effects.
+/// starts. The two mallopt settings apply to the whole process, thread
+/// arenas included (their large blocks then come from the arena, and arenas
+/// no longer trim); only the huge-page marking is limited to the main heap.
+/// It does nothing, and says why, on non-glibc systems, under
+/// AddressSanitizer (its own allocator) or when the kernel's THP mode is
+/// `never`. When it fails part-way (the reserve does not come from brk, as
+/// under valgrind or a low RLIMIT_DATA; madvise refused), glibc's mmap and
+/// trim defaults are restored and `detail` says so. See docs/pose-graphs.md
+/// for measured effects.
 
 #include <cstddef>
 #include <string>
