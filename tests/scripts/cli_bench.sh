@@ -61,8 +61,8 @@ if [ -d "$data/kitti_odometry/poses" ] && [ -d "$data/kitti_raw" ]; then
   expect_text "bench --imu-noise recording" "told the simulated IMU's grade"
   json_check "bench --imu-noise recording json" "$tmp/r.json" "j['imu_noise'] == 'recording'"
   # --config reaches every run: imu mode told a 1 % wrong gravity drifts
-  # (0.1 m/s^2 over 5 s; aligned ATE 0.098 m against 0.022 m with the
-  # default 6 window iterations, 0.15 against 0.029 with 8).
+  # (0.1 m/s^2 over 5 s; aligned ATE 0.15 m against 0.029 m with the
+  # default 8 window iterations, 0.098 against 0.022 with 6).
   check "bench imu 5 s" 0 "$avslam" bench --sequences 04 --runs imu --duration 5 --no-table2 --quiet --json "$tmp/g0.json"
   echo '{"noise": {"gravity": 9.71}}' > "$tmp/gravity.json"
   check "bench --config" 0 "$avslam" bench --sequences 04 --runs imu --duration 5 --no-table2 --config "$tmp/gravity.json" \

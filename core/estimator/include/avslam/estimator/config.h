@@ -25,7 +25,7 @@ struct SolverConfig {
   std::string linear_solver = "DENSE_SCHUR";
   /// "LEVENBERG_MARQUARDT" or "DOGLEG".
   std::string trust_region = "LEVENBERG_MARQUARDT";
-  int max_iterations = 6;        ///< per window solve (docs/estimator.md: 6 vs 8)
+  int max_iterations = 8;        ///< per window solve (docs/estimator.md: 6 vs 8)
   double max_time_s = 0.05;      ///< per window solve (wall clock)
   int num_threads = 1;
   double function_tolerance = 1e-6;
