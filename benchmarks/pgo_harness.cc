@@ -176,28 +176,30 @@ int main(int argc, char** argv) {
     for (int r = 0; r < repeat && !child_failed; ++r) {
       const std::optional<Run> run = InChild([&] {
         Run out;
-        for (int k = 0; k < 2; ++k) {
+        // Chordal initialisation and LM from the file's graph; returns the
+        // initialisation's wall time.
+        auto solve = [&](avslam::PoseGraphResult* res) {
           avslam::PoseGraph g = original;
           const double t0 = Now();
           avslam::InitializeChordal(&g);
           const double init_s = Now() - t0;
-          const avslam::PoseGraphResult res = avslam::OptimizePoseGraph(&g, options);
-          if (k == 1) {
-            out.warm_cpu = res.solve_cpu_s;
+          *res = avslam::OptimizePoseGraph(&g, options);
+          return init_s;
+        };
+        avslam::PoseGraphResult cold, warm;
+        out.init_s = solve(&cold);
+        solve(&warm);
+        out.solve_s = cold.solve_s;
+        out.cold_cpu = cold.solve_cpu_s;
+        out.warm_cpu = warm.solve_cpu_s;
+        out.chi2 = cold.final_cost;
+        out.iterations = cold.iterations;
+        // CPU time until the objective first reaches GTSAM's final chi2 (1e-4).
+        for (const auto& [cost, cpu] : cold.trace)
+          if (ref.gtsam_chi2 > 0 && cost <= ref.gtsam_chi2 * (1 + 1e-4)) {
+            out.reach_cpu = cpu;
             break;
           }
-          out.init_s = init_s;
-          out.solve_s = res.solve_s;
-          out.cold_cpu = res.solve_cpu_s;
-          out.chi2 = res.final_cost;
-          out.iterations = res.iterations;
-          // CPU time until the objective first reaches GTSAM's final chi2 (1e-4).
-          for (const auto& [cost, cpu] : res.trace)
-            if (ref.gtsam_chi2 > 0 && cost <= ref.gtsam_chi2 * (1 + 1e-4)) {
-              out.reach_cpu = cpu;
-              break;
-            }
-        }
         return out;
       });
       if (!run) {

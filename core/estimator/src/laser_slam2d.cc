@@ -152,7 +152,6 @@ LaserSlam2DResult RunLaserSlam2D(const std::vector<LaserScan2D>& scans, const La
   std::vector<Edge> edges;
   std::vector<std::vector<double>> kf_hist;  // RangeHistogram per keyframe
   std::vector<GlobalMatch> pending;          // global matches awaiting agreement
-  int last_loop_kf = 0;                      // newest keyframe that closed a loop
   const Eigen::Matrix3d odom_info = Information(o.odom_sigma_xy_m, o.odom_sigma_theta_rad);
   const Eigen::Matrix3d loop_info = Information(o.loop_sigma_xy_m, o.loop_sigma_theta_rad);
 
@@ -268,11 +267,8 @@ LaserSlam2DResult RunLaserSlam2D(const std::vector<LaserScan2D>& scans, const La
     if (cand.empty()) return false;
     std::sort(cand.begin(), cand.end());
     // Query: the last few keyframes, in k's frame.
-    std::vector<Eigen::Vector2d> query = local_map(k - o.global_query_keyframes + 1, k);
-    {
-      const Eigen::Matrix2d Rt = Rot2(kf_pose[k][2]).transpose();
-      for (auto& p : query) p = Rt * (p - kf_pose[k].head<2>());
-    }
+    const std::vector<Eigen::Vector2d> query =
+        TransformAll(InverseSE2(kf_pose[k]), local_map(k - o.global_query_keyframes + 1, k));
     // The heading search runs on a sparser copy (a quarter of the points).
     const std::vector<Eigen::Vector2d> query_coarse = VoxelDownsample2D(query, o.global_coarse_voxel_m);
     std::vector<int> tried;
@@ -423,10 +419,7 @@ LaserSlam2DResult RunLaserSlam2D(const std::vector<LaserScan2D>& scans, const La
     edges.push_back({k_last, k, rel, false});
     bool closed = false;
     if (k % o.loop_interval_keyframes == 0 && k > o.loop_min_separation_keyframes) closed = local_loops(k, false);
-    if (o.global_loops && !closed && k % o.global_interval_keyframes == 0 && k - last_loop_kf >= o.global_idle_keyframes &&
-        global_search(k))
-      closed = true;
-    if (closed) last_loop_kf = k;
+    if (o.global_loops && !closed && k % o.global_interval_keyframes == 0 && global_search(k)) closed = true;
     if (closed) optimize();
     T_W_prev = kf_pose[k];
     {

@@ -88,8 +88,6 @@ struct LaserSlam2DOptions {
   /// chain by tens of metres.
   bool global_loops = true;
   int global_interval_keyframes = 3;
-  /// Only while lost to the map: no loop closed in this many keyframes.
-  int global_idle_keyframes = 0;
   double global_min_graph_distance_m = 30.0;
   double global_drift_fraction = 0.5;
   double global_max_radius_m = 50.0;
