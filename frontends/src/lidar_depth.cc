@@ -40,6 +40,8 @@ Status LidarDepthOptions::Validate() const {
       .Gt("ground_point_fraction", ground_point_fraction, 0.0)
       .Le("ground_point_fraction", ground_point_fraction, 1.0)
       .Gt("ground_ransac_iterations", ground_ransac_iterations, 0)
+      .Gt("ground_ransac_confidence", ground_ransac_confidence, 0.0)
+      .Le("ground_ransac_confidence", ground_ransac_confidence, 1.0)
       .Ge("ground_max_samples", ground_max_samples, 3)
       .Gt("max_time_difference_s", max_time_difference_s, 0.0);
   return v.status();
@@ -88,6 +90,7 @@ struct LidarDepthAssociator::Impl {
   double ground_d = 0.0;
   double ground_rms = 0.0;
   int ground_inliers = 0;
+  int ground_hypotheses = 0;
   DepthAssociationStats stats;
 
   void FitGround(const Eigen::Vector3d& up_C, const Eigen::Vector3d& lidar_origin_C);
@@ -97,6 +100,7 @@ struct LidarDepthAssociator::Impl {
 void LidarDepthAssociator::Impl::FitGround(const Eigen::Vector3d& up_C, const Eigen::Vector3d& lidar_origin_C) {
   ground_found = false;
   ground_inliers = 0;
+  ground_hypotheses = 0;
   const int n = static_cast<int>(cloud_C.size());
   if (n < 3) return;
   std::mt19937 rng(opt.seed);
@@ -120,7 +124,11 @@ void LidarDepthAssociator::Impl::FitGround(const Eigen::Vector3d& up_C, const Ei
   int best = 0;
   Eigen::Vector3d best_n = Eigen::Vector3d::Zero();
   double best_d = 0.0;
-  for (int it = 0; it < opt.ground_ransac_iterations; ++it) {
+  // Adaptive count: with inlier fraction w, N = log(1 - p) / log(1 - w^3)
+  // hypotheses contain an all-inlier sample with probability p.
+  int needed = opt.ground_ransac_iterations;
+  for (int it = 0; it < needed; ++it) {
+    ++ground_hypotheses;
     const Eigen::Vector3d a = S.col(static_cast<Eigen::Index>(pick_s(rng)));
     const Eigen::Vector3d b = S.col(static_cast<Eigen::Index>(pick_s(rng)));
     const Eigen::Vector3d c = S.col(static_cast<Eigen::Index>(pick_s(rng)));
@@ -137,6 +145,12 @@ void LidarDepthAssociator::Impl::FitGround(const Eigen::Vector3d& up_C, const Ei
       best = cnt;
       best_n = nn;
       best_d = d;
+      const double w3 = std::pow(static_cast<double>(best) / static_cast<double>(m), 3);
+      if (opt.ground_ransac_confidence < 1.0 && w3 > 0.0) {
+        const double n_needed =
+            w3 >= 1.0 ? 1.0 : std::log(1.0 - opt.ground_ransac_confidence) / std::log(1.0 - w3);
+        needed = static_cast<int>(std::min<double>(opt.ground_ransac_iterations, std::ceil(n_needed)));
+      }
     }
   }
   if (best < 3 || best < opt.ground_min_inlier_fraction * static_cast<double>(sample.size())) return;
@@ -387,6 +401,7 @@ void LidarDepthAssociator::SetScan(const LidarScan& scan, const Eigen::Isometry3
   m.stats.ground_found = m.ground_found;
   if (m.ground_found) m.stats.ground_plane_C << m.ground_n, m.ground_d;
   m.stats.ground_inliers = m.ground_inliers;
+  m.stats.ground_hypotheses = m.ground_hypotheses;
 }
 
 std::vector<DepthAssociation> LidarDepthAssociator::Associate(const FeatureFrame& frame) {

@@ -20,7 +20,7 @@ namespace avslam {
   X(search_radius_px) X(min_points) X(max_points) X(max_depth_spread_m) X(max_depth_spread_rel)          \
   X(max_plane_rms_m) X(min_plane_extent_m) X(max_incidence_deg) X(min_depth_m) X(max_depth_m)            \
   X(range_sigma_m) X(pixel_sigma_px) X(max_sigma_m) X(use_ground_plane) X(ground_max_tilt_deg) X(ground_inlier_m)          \
-  X(ground_min_inlier_fraction) X(ground_min_drop_m) X(ground_point_fraction) X(ground_ransac_iterations) \
+  X(ground_min_inlier_fraction) X(ground_min_drop_m) X(ground_point_fraction) X(ground_ransac_iterations) X(ground_ransac_confidence) \
   X(ground_max_samples) X(seed) X(max_time_difference_s)
 
 #define AVSLAM_TO_JSON(f) j[#f] = o.f;

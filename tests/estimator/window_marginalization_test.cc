@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <random>
 
 #include "avslam/core/lie.h"
@@ -216,6 +217,67 @@ TEST(WindowMarginalization, PriorReproducesTheReplacedInformationOnAViWindow) {
     EXPECT_LT(RotationAngle(s.nav.R_W_B, optimum[i - 1].nav.R_W_B), 1e-5) << "keyframe " << i;
     EXPECT_LT((s.nav.v_W - optimum[i - 1].nav.v_W).norm(), 1e-4) << "keyframe " << i;
   }
+}
+
+// The estimator marginalises from a build restricted to the landmarks with a
+// residual on the oldest keyframe (LandmarksTouching); the prior must be the
+// one from the whole window, including a landmark hosted later that the
+// oldest keyframe observes.
+TEST(WindowMarginalization, BuildOfTheTouchingLandmarksGivesTheWholeWindowsPrior) {
+  Window w;
+  MakeWindow(&w);
+  GraphKeyframe* k0 = w.graph.keyframes[0].get();
+  // A landmark hosted in keyframe 2, observed in 0 as well (at its projection).
+  GraphLandmark* later = nullptr;
+  for (auto& [key, lm] : w.graph.landmarks)
+    if (lm->host_id == 2 && !k0->observations.count(lm->feature_id)) later = lm.get();
+  ASSERT_NE(later, nullptr);
+  {
+    const NavState h = w.graph.keyframes[2]->State().nav, t = k0->State().nav;
+    const Eigen::Vector3d p_W = h.T_W_B() * (w.calib.T_B_C * (later->bearing / later->inv_depth));
+    Eigen::Vector2d uv;
+    ASSERT_TRUE(w.calib.camera.Project((t.T_W_B() * w.calib.T_B_C).inverse() * p_W, &uv));
+    k0->observations[later->feature_id] = uv + Eigen::Vector2d(0.3, -0.2);
+  }
+  std::vector<std::uint64_t> all;
+  for (auto& [key, lm] : w.graph.landmarks) all.push_back(key);
+  const std::vector<std::uint64_t> touching = LandmarksTouching(w.graph, *k0, all);
+  ASSERT_LT(touching.size(), all.size());
+  EXPECT_NE(std::find(touching.begin(), touching.end(), later->key), touching.end());
+  for (std::uint64_t key : touching) {
+    const GraphLandmark& lm = *w.graph.landmarks.at(key);
+    EXPECT_TRUE(lm.host_id == 0 || k0->observations.count(lm.feature_id)) << "landmark " << key;
+  }
+
+  auto prior_from = [&](const std::vector<std::uint64_t>* keys) {
+    ceres::Problem p(NoOwnManifold());
+    BuildOptions bo;
+    bo.landmark_keys = keys;
+    BuildProblem(w.graph, w.config, w.calib, bo, &p);
+    std::vector<double*> marg = {k0->pose.data(), k0->vel.data(), k0->bias.data()};
+    for (auto& [key, lm] : w.graph.landmarks)
+      if (lm->host_id == 0 && p.HasParameterBlock(&lm->inv_depth)) marg.push_back(&lm->inv_depth);
+    Marginalizer m;
+    m.AddFromProblem(p, marg);
+    LinearizedPrior prior;
+    std::string err;
+    EXPECT_TRUE(m.Marginalize(&prior, &err)) << err;
+    return prior;
+  };
+  const LinearizedPrior whole = prior_from(nullptr);
+  const LinearizedPrior restricted = prior_from(&touching);
+  ASSERT_EQ(restricted.blocks, whole.blocks);
+  ASSERT_EQ(restricted.information.rows(), whole.information.rows());
+  EXPECT_LT((restricted.information - whole.information).norm(), 1e-12 * whole.information.norm());
+  EXPECT_LT((restricted.gradient - whole.gradient).norm(), 1e-12 * (1.0 + whole.gradient.norm()));
+
+  // Leaving out the observed landmark hosted in 2 changes the prior: its
+  // residual in keyframe 0 is part of what is marginalised.
+  std::vector<std::uint64_t> hosted_only;
+  for (std::uint64_t key : touching)
+    if (key != later->key) hosted_only.push_back(key);
+  const LinearizedPrior missing = prior_from(&hosted_only);
+  EXPECT_NE(missing.blocks, whole.blocks);
 }
 
 }  // namespace

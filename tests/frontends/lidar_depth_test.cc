@@ -71,6 +71,31 @@ TEST(LidarDepthOptions, ValidateNamesTheField) {
   EXPECT_STREQ(DepthFailureName(DepthFailure::kDepthSpread), "depth_spread");
 }
 
+// The adaptive RANSAC count stops early on a street scan (most projected
+// points are road) and finds the plane that all 200 hypotheses find.
+TEST(LidarDepth, AdaptiveGroundRansacStopsEarlyWithTheSamePlane) {
+  StreetRig s;
+  const LidarScan scan = test::CastLidar(s.scene, s.T_W_L, 0, 1875, 0.02, 7);
+  const FeatureFrame frame = s.Grid(9);
+  auto plane = [&](double confidence, int* hypotheses) {
+    LidarDepthOptions opt;
+    opt.ground_ransac_confidence = confidence;
+    LidarDepthAssociator assoc(s.cam, s.T_C_L, opt);
+    assoc.Associate(frame, scan);
+    EXPECT_TRUE(assoc.stats().ground_found);
+    *hypotheses = assoc.stats().ground_hypotheses;
+    return assoc.stats().ground_plane_C;
+  };
+  int n_full = 0, n_adaptive = 0;
+  const Eigen::Vector4d full = plane(1.0, &n_full);
+  const Eigen::Vector4d adaptive = plane(0.999, &n_adaptive);
+  std::printf("[street] ground RANSAC: %d hypotheses (confidence 0.999) against %d\n", n_adaptive, n_full);
+  EXPECT_EQ(n_full, LidarDepthOptions().ground_ransac_iterations);
+  EXPECT_LT(n_adaptive, n_full / 2);
+  EXPECT_GT(full.head<3>().dot(adaptive.head<3>()), std::cos(0.1 * M_PI / 180.0));
+  EXPECT_NEAR(full(3), adaptive(3), 0.01);
+}
+
 TEST(LidarDepth, PlanarStreetDepthErrorsEdgesAndEmptySky) {
   StreetRig s;
   const LidarScan scan = test::CastLidar(s.scene, s.T_W_L, 0, 1875, 0.02, 7);

@@ -48,6 +48,18 @@ GraphKeyframe* FactorGraph::Find(long id) {
 }
 const GraphKeyframe* FactorGraph::Find(long id) const { return const_cast<FactorGraph*>(this)->Find(id); }
 
+std::vector<std::uint64_t> LandmarksTouching(const FactorGraph& graph, const GraphKeyframe& kf,
+                                             const std::vector<std::uint64_t>& keys) {
+  std::vector<std::uint64_t> out;
+  for (std::uint64_t key : keys) {
+    auto it = graph.landmarks.find(key);
+    if (it == graph.landmarks.end() || it->second->retired) continue;
+    const GraphLandmark& lm = *it->second;
+    if (lm.host_id == kf.id || kf.observations.count(lm.feature_id)) out.push_back(key);
+  }
+  return out;
+}
+
 const ceres::Manifold* PoseManifoldInstance() {
   static const PoseManifold kManifold;
   return &kManifold;

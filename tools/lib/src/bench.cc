@@ -272,10 +272,18 @@ BenchReport RunBench(const BenchOptions& options) {
       }
     }
   };
-  std::vector<std::thread> threads;
-  for (int i = 0; i < std::min<int>(n_threads, static_cast<int>(options.sequences.size())); ++i)
-    threads.emplace_back(worker);
-  for (auto& t : threads) t.join();
+  // One worker runs on the calling thread: a process that never starts a
+  // thread keeps glibc's single-threaded fast paths (no atomic operations in
+  // the uncontended mutexes that Ceres' Schur eliminator takes per cell),
+  // as `avslam run` does, so `--jobs 1` measures the speed of a run.
+  const int n_workers = std::min<int>(n_threads, static_cast<int>(options.sequences.size()));
+  if (n_workers <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> threads;
+    for (int i = 0; i < n_workers; ++i) threads.emplace_back(worker);
+    for (auto& t : threads) t.join();
+  }
 
   stamp();
   return report;

@@ -62,7 +62,12 @@ struct LidarDepthOptions {
   double ground_min_inlier_fraction = 0.10;  ///< of the points in the camera's view
   double ground_min_drop_m = 0.3;     ///< the plane must lie at least this far below the Lidar
   double ground_point_fraction = 0.75;  ///< of a neighbourhood on the ground -> ground case
-  int ground_ransac_iterations = 200;
+  int ground_ransac_iterations = 200;  ///< at most
+  /// RANSAC stops once this is the probability that a hypothesis drawn so far
+  /// is all inliers of the best plane (adaptive count, Hartley & Zisserman,
+  /// "Multiple View Geometry", 2nd ed., sec. 4.7.1); 1 = always
+  /// ground_ransac_iterations.
+  double ground_ransac_confidence = 0.999;
   int ground_max_samples = 4000;
   std::uint32_t seed = 1;             ///< RANSAC sampling (deterministic)
   double max_time_difference_s = 0.06;  ///< |t_image - t_scan| above this without a motion -> kTimeGap
@@ -104,6 +109,7 @@ struct DepthAssociationStats {
   bool ground_found = false;
   Eigen::Vector4d ground_plane_C = Eigen::Vector4d::Zero();  ///< n_C (unit), d: n.p + d = 0
   int ground_inliers = 0;
+  int ground_hypotheses = 0;  ///< RANSAC planes drawn (adaptive count, at most ground_ransac_iterations)
   int features = 0;
   int with_depth = 0;
   int ground_depths = 0;

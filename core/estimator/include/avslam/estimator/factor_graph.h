@@ -142,6 +142,15 @@ struct BuildResult {
 BuildResult BuildProblem(FactorGraph& graph, const Config& config, const Calibration& calib,
                          const BuildOptions& options, ceres::Problem* problem);
 
+/// Of `keys`, the landmarks with a residual on a block of `kf` (those it
+/// hosts and those it observes), retired ones excluded: what a build for
+/// marginalising `kf` and the landmarks it hosts needs. Every other
+/// landmark's residuals touch neither its blocks nor the hosted landmarks',
+/// so a build restricted to these (BuildOptions::landmark_keys) gives the
+/// Marginalizer the same residuals as the whole window.
+std::vector<std::uint64_t> LandmarksTouching(const FactorGraph& graph, const GraphKeyframe& kf,
+                                             const std::vector<std::uint64_t>& keys);
+
 /// The shared PoseManifold instance (static storage).
 const ceres::Manifold* PoseManifoldInstance();
 
