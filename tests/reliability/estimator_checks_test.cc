@@ -53,6 +53,12 @@ TEST(DivergenceMonitor, InformationMatrixChecks) {
   ev(0) = -1e-12 * hi;
   tiny = es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
   EXPECT_EQ(CheckInformationMatrix(tiny), "");
+  // Just beyond the tolerance (-1e-7 relative, rel_tol 1e-8): reported, so
+  // the Cholesky fast path accepts nothing that the eigenvalues reject.
+  ev(0) = -1e-7 * hi;
+  const Eigen::MatrixXd edge = es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
+  EXPECT_NE(CheckInformationMatrix(edge).find("not positive semi-definite"), std::string::npos)
+      << CheckInformationMatrix(edge);
 
   Eigen::MatrixXd nan = RandomJtJ(40, 15, 6);
   nan(3, 4) = std::numeric_limits<double>::quiet_NaN();

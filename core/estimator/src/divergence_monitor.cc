@@ -1,5 +1,6 @@
 #include "avslam/estimator/divergence_monitor.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <sstream>
@@ -30,7 +31,18 @@ std::string CheckInformationMatrix(const Eigen::MatrixXd& H, double rel_tol) {
   if (H.size() == 0) return "";
   std::string why = CheckShape(H, rel_tol);
   if (!why.empty()) return "information matrix " + why;
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (H + H.transpose()), Eigen::EigenvaluesOnly);
+  const Eigen::MatrixXd Hs = 0.5 * (H + H.transpose());
+  // Fast path: a Cholesky factorisation of Hs + s I with s = rel_tol *
+  // max |H_ii| <= rel_tol * max |eigenvalue| succeeds only if the smallest
+  // eigenvalue is > -s, which passes the test below; a failure (or a zero
+  // diagonal) leaves the decision to the eigenvalues.
+  const double s = rel_tol * Hs.diagonal().cwiseAbs().maxCoeff();
+  if (s > 0.0) {
+    Eigen::MatrixXd shifted = Hs;
+    shifted.diagonal().array() += s;
+    if (Eigen::LLT<Eigen::MatrixXd>(shifted).info() == Eigen::Success) return "";
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hs, Eigen::EigenvaluesOnly);
   if (es.info() != Eigen::Success) return "information matrix: eigen-decomposition failed";
   const double lo = es.eigenvalues().minCoeff();
   const double hi = es.eigenvalues().cwiseAbs().maxCoeff();
