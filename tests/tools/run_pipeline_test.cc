@@ -5,6 +5,7 @@
 
 #include "avslam/tools/run_pipeline.h"
 #include "avslam/tools/sim/simulator.h"
+#include "support/data.h"
 
 namespace avslam {
 namespace {
@@ -62,6 +63,39 @@ TEST(RunPipeline, ImuModeUsesTheRecordingsImuNoise) {
   EXPECT_LT(told.kitti.t_err_pct, 5.0);
   EXPECT_LT(told.ate.translation_m.rmse, 12.0);
   EXPECT_LT(told.kitti.t_err_pct, 0.5 * config.kitti.t_err_pct);
+}
+
+// auto mode on the first 30 s of simulated KITTI 08: the camera is usable
+// only from 2 s, so the run starts in imu mode from a levelled attitude while
+// the car accelerates. The visual window that follows starts afresh rather
+// than inherit those keyframes (estimator.cc, FinishKeyframe); before, the
+// gravity initialiser got a corrupted visual trajectory (pitch -6.9 deg
+// against 1.6 deg in vi mode) and the divergence monitor fired 170 times.
+TEST(RunPipeline, AutoModeStartingInImuModeMatchesVi) {
+  AVSLAM_REQUIRE_DATA(poses, "kitti_odometry/poses/08.txt");
+  sim::SimOptions so;
+  so.source = sim::SimOptions::Source::kSequence;
+  so.sequence = "08";
+  so.duration_s = 30.0;
+  so.pixel_noise_px = 1.0;
+  so.outlier_fraction = 0.02;
+  so.data_dir = poses.substr(0, poses.size() - std::string("/kitti_odometry/poses/08.txt").size());
+  const sim::SimRecording rec = sim::SimulateRecording(so);
+  const RunInput in = InputFromSimulation(rec, DepthSource::kLidar);
+  RunOptions ro;
+  ro.config.mode = "vi";
+  const RunResult vi = RunOnInput(in, ro);
+  ro.config.mode = "auto";
+  const RunResult au = RunOnInput(in, ro);
+  ASSERT_GT(au.kitti.count, 0u);
+  ASSERT_FALSE(au.switches.empty());
+  EXPECT_EQ(au.switches.front().to, EstimatorMode::kImu);
+  std::cerr << "auto: t_err " << au.kitti.t_err_pct << " %, ATE " << au.ate.translation_m.rmse << " m, "
+            << au.divergences.size() << " divergences; vi: " << vi.kitti.t_err_pct << " %, "
+            << vi.ate.translation_m.rmse << " m\n";
+  EXPECT_TRUE(au.divergences.empty());
+  EXPECT_LT(au.kitti.t_err_pct, 1.5 * vi.kitti.t_err_pct + 0.1);
+  EXPECT_LT(au.ate.translation_m.rmse, 1.5 * vi.ate.translation_m.rmse + 0.2);
 }
 
 }  // namespace

@@ -837,6 +837,18 @@ class EstimatorImpl {
     StartInterval(kf->State().bias);
     force_keyframe_ = false;
 
+    // Camera keyframes that follow IMU-only keyframes before gravity is
+    // known: the IMU-only part rests on a levelled guess of the attitude
+    // (wrong by a/g while the car accelerates), so the visual window starts
+    // afresh at this keyframe, as a camera start would, from the predicted
+    // state, instead of inheriting the IMU-only keyframes and their factors.
+    if (kf->camera && !gravity_init_ && WindowSize() >= 2) {
+      const GraphKeyframe* prev = graph_.keyframes[graph_.keyframes.size() - 2].get();
+      if (!prev->camera) {
+        win_begin_ = graph_.keyframes.size() - 1;
+        ResetPriorToOldest(/*loose_velocity=*/true);
+      }
+    }
     if (kf->camera) AddLandmarkObservations(kf);
     MaybeInitializeGravity();
     Solve();
