@@ -62,7 +62,7 @@ if [ -d "$data/kitti_odometry/poses" ] && [ -d "$data/kitti_raw" ]; then
   json_check "bench --imu-noise recording json" "$tmp/r.json" "j['imu_noise'] == 'recording'"
   # --config reaches every run: imu mode told a 1 % wrong gravity drifts
   # (0.1 m/s^2 over 5 s; aligned ATE 0.15 m against 0.029 m with the
-  # default 8 window iterations, 0.098 against 0.022 with 6).
+  # default 8 window iterations).
   check "bench imu 5 s" 0 "$avslam" bench --sequences 04 --runs imu --duration 5 --no-table2 --quiet --json "$tmp/g0.json"
   echo '{"noise": {"gravity": 9.71}}' > "$tmp/gravity.json"
   check "bench --config" 0 "$avslam" bench --sequences 04 --runs imu --duration 5 --no-table2 --config "$tmp/gravity.json" \
@@ -70,7 +70,7 @@ if [ -d "$data/kitti_odometry/poses" ] && [ -d "$data/kitti_raw" ]; then
   expect_text "bench --config" "Configuration: $tmp/gravity.json."
   json_check "bench --config json" "$tmp/g1.json" "j['config'].endswith('gravity.json')"
   json_check "bench --config applied" "$tmp/g1.json" \
-    "j['table1'][0]['ate_rmse_m'] > 0.06 and j['table1'][0]['ate_rmse_m'] > 3 * json.load(open('$tmp/g0.json'))['table1'][0]['ate_rmse_m']"
+    "j['table1'][0]['ate_rmse_m'] > 0.1 and j['table1'][0]['ate_rmse_m'] > 3 * json.load(open('$tmp/g0.json'))['table1'][0]['ate_rmse_m']"
 elif [ -n "${AVSLAM_REQUIRE_DATA:-}" ] && [ "${AVSLAM_REQUIRE_DATA}" != 0 ]; then
   echo "FAIL data not found at $data and AVSLAM_REQUIRE_DATA is set"; fail=1
 else

@@ -272,7 +272,7 @@ BenchReport RunBench(const BenchOptions& options) {
       }
     }
   };
-  // One worker runs on the calling thread: a process that never starts a
+  // A single worker runs on the calling thread: a process that never starts a
   // thread keeps glibc's single-threaded fast paths (no atomic operations in
   // the uncontended mutexes that Ceres' Schur eliminator takes per cell),
   // as `avslam run` does, so `--jobs 1` measures the speed of a run.
