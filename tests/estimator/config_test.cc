@@ -143,6 +143,7 @@ TEST(Config, EachValidationErrorNamesFieldValueAndConstraint) {
       {R"({"health": {"imu_timeout_s": 0}})", "health.imu_timeout_s = 0; must be > 0"},
       {R"({"health": {"lidar_timeout_s": 0}})", "health.lidar_timeout_s = 0; must be > 0"},
       {R"({"health": {"min_tracked_features": -1}})", "health.min_tracked_features = -1; must be >= 0"},
+      {R"({"health": {"min_features_alone": -1}})", "health.min_features_alone = -1; must be >= 0"},
       {R"({"health": {"imu_max_gap_s": 0}})", "health.imu_max_gap_s = 0; must be > 0"},
       {R"({"health": {"gyro_saturation": 0}})", "health.gyro_saturation = 0; must be > 0"},
       {R"({"health": {"accel_saturation": 0}})", "health.accel_saturation = 0; must be > 0"},

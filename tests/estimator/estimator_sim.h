@@ -49,6 +49,10 @@ struct SimDriveOptions {
   ImuBias bias;
   /// Camera frames in [camera_off_s, camera_on_s) carry no features.
   double camera_off_s = -1.0, camera_on_s = -1.0;
+  /// Camera frames in [dip_from_s, dip_to_s) carry only their first
+  /// dip_features features (a sharp turn, a dark patch).
+  double dip_from_s = -1.0, dip_to_s = -1.0;
+  int dip_features = 0;
   /// IMU samples in [imu_off_s, imu_on_s) are not delivered.
   double imu_off_s = -1.0, imu_on_s = -1.0;
   unsigned seed = 42;
@@ -104,6 +108,9 @@ struct SimDrive {
             ob.u = uni(rng) * calib.camera.width;
             ob.v = uni(rng) * calib.camera.height;
           }
+          if (t >= opt.dip_from_s && t < opt.dip_to_s &&
+              static_cast<int>(frame.observations.size()) >= opt.dip_features)
+            break;
           frame.observations.push_back(ob);
           if (std::hash<std::uint64_t>()(ob.id * 2654435761u) % 1000 >= opt.depth_fraction * 1000) continue;
           FeatureDepth d;

@@ -112,6 +112,43 @@ TEST(Estimator, CameraOutageSwitchesViToImuAndBack) {
   EXPECT_LT(rmse, 1.0);
 }
 
+// Three frames with 10 features (health.min_tracked_features is 15): with an
+// IMU the estimator leans on it (vi -> imu and back); with the camera alone,
+// rgbd goes on with those frames instead of stopping for the recovery hold.
+TEST(Estimator, RgbdKeepsTheOnlySensorThroughAShortFeatureDip) {
+  SimDriveOptions o;
+  o.duration_s = 10.0;
+  o.dip_from_s = 5.0;
+  o.dip_to_s = 5.3;
+  o.dip_features = 10;
+  SimDrive sim(o);
+  auto run = [&](const std::string& mode, int min_alone, double* rmse) {
+    Config c = TestConfig(mode);
+    c.health.min_features_alone = min_alone;
+    auto est = std::make_unique<Estimator>(c, sim.calib);
+    sim.Run(est.get());
+    *rmse = sim.RelativePositionRmse(est->Trajectory());
+    for (const auto& s : est->ModeSwitches())
+      std::cout << "  " << mode << " min_alone " << min_alone << ": " << NsToSec(s.t_ns) << " "
+                << EstimatorModeName(s.from) << " -> " << EstimatorModeName(s.to) << ": " << s.reason << "\n";
+    std::cout << mode << " min_alone " << min_alone << ": rmse " << *rmse << " m\n";
+    return est;
+  };
+  double rmse = 0.0, rmse_old = 0.0, rmse_vi = 0.0;
+  auto est = run("rgbd", 8, &rmse);
+  ASSERT_EQ(est->ModeSwitches().size(), 1u);  // the start only
+  EXPECT_EQ(est->mode(), EstimatorMode::kRgbd);
+  EXPECT_LT(rmse, 1.0);
+  // Control: requiring 15 features when alone stops rgbd at the dip.
+  auto old = run("rgbd", 15, &rmse_old);
+  EXPECT_TRUE(HasSwitch(*old, EstimatorMode::kRgbd, EstimatorMode::kNone, "features"));
+  EXPECT_TRUE(HasSwitch(*old, EstimatorMode::kNone, EstimatorMode::kRgbd, "features are back"));
+  // With the IMU, the dip still hands over to it.
+  auto vi = run("auto", 8, &rmse_vi);
+  EXPECT_TRUE(HasSwitch(*vi, EstimatorMode::kVi, EstimatorMode::kImu, "features"));
+  EXPECT_EQ(vi->mode(), EstimatorMode::kVi);
+}
+
 TEST(Estimator, ImuOutageSwitchesViToRgbdAndBack) {
   SimDriveOptions o;
   o.duration_s = 16.0;

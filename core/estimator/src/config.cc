@@ -39,7 +39,7 @@ bool IsValidModeName(const std::string& mode) { return OneOf(mode, {"imu", "rgbd
                   X(rgbd_velocity_sigma)
 #define AVSLAM_IMU_NOISE_FIELDS(X) X(gyro_noise_density) X(accel_noise_density) X(gyro_random_walk) X(accel_random_walk)
 #define AVSLAM_HEALTH_FIELDS(X)                                                                        \
-  X(camera_timeout_s) X(imu_timeout_s) X(lidar_timeout_s) X(min_tracked_features) X(imu_max_gap_s)     \
+  X(camera_timeout_s) X(imu_timeout_s) X(lidar_timeout_s) X(min_tracked_features) X(min_features_alone) X(imu_max_gap_s)     \
       X(gyro_saturation) X(accel_saturation) X(min_lidar_points) X(recovery_hold_s) X(max_speed)       \
           X(max_velocity_jump) X(max_gyro_bias) X(max_accel_bias) X(frozen_camera_frames)     \
               X(max_imu_visual_gap_m) X(max_acceleration)
@@ -253,6 +253,7 @@ Status HealthConfig::Validate(const std::string& prefix) const {
   v.Gt("imu_timeout_s", imu_timeout_s, 0.0);
   v.Gt("lidar_timeout_s", lidar_timeout_s, 0.0);
   v.Ge("min_tracked_features", min_tracked_features, 0);
+  v.Ge("min_features_alone", min_features_alone, 0);
   v.Gt("imu_max_gap_s", imu_max_gap_s, 0.0);
   v.Gt("gyro_saturation", gyro_saturation, 0.0);
   v.Gt("accel_saturation", accel_saturation, 0.0);

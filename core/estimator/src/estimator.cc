@@ -253,15 +253,18 @@ class EstimatorImpl {
     if (repeated) {
       ++frozen_run_;
       ++stats_.frames_frozen;
-      if (frozen_run_ >= cfg_.health.frozen_camera_frames)
+      if (frozen_run_ >= cfg_.health.frozen_camera_frames) {
+        camera_alone_good_ = 0;
         camera_health_.Bad(t, "camera: frozen (the same image " + std::to_string(frozen_run_ + 1) +
                                   " frames in a row)");
+      }
       pending_depths_.clear();
       MarkFrameAt(t);
       stats_.total_time_s += Seconds(t0, Clock::now());
       return;
     }
     frozen_run_ = 0;
+    camera_alone_good_ = n >= cfg_.health.min_features_alone ? t : 0;
     if (n >= cfg_.health.min_tracked_features) {
       camera_health_.Good(t, cfg_.health.recovery_hold_s, "camera: features are back");
     } else {
@@ -615,6 +618,12 @@ class EstimatorImpl {
     } else if (imu && cfg_.mode == "auto" && !camera_health_.ever && DtSec(first_time_, now_) > 1.0) {
       m = EstimatorMode::kImu;
     }
+    // The camera alone: a frame with min_features_alone features keeps
+    // `rgbd` going rather than stopping the only estimate there is (it does
+    // not start it: that still takes the recovery hold).
+    if (m == EstimatorMode::kNone && mode_ == EstimatorMode::kRgbd && allow_camera_ && camera_alone_good_ > 0 &&
+        DtSec(camera_alone_good_, now_) <= cfg_.health.camera_timeout_s)
+      m = EstimatorMode::kRgbd;
     if (m == mode_) {
       pending_reason_.clear();
       return;
@@ -1442,6 +1451,7 @@ class EstimatorImpl {
   static constexpr size_t kMaxStoredEvents = 1000;
   std::vector<HealthEvent> health_events_;
   std::map<std::uint64_t, Eigen::Vector2d> last_frame_obs_;  // frozen-camera check
+  TimeNs camera_alone_good_ = 0;  // last frame with health.min_features_alone features (0: none since a fault)
   int frozen_run_ = 0;
   bool have_image_hash_ = false;
   std::uint64_t last_image_hash_ = 0;

@@ -135,6 +135,11 @@ struct HealthConfig {
   double imu_timeout_s = 0.1;      ///< no sample for this long = IMU dead
   double lidar_timeout_s = 1.0;
   int min_tracked_features = 15;   ///< fewer = camera unusable
+  /// When the camera is the only sensor left (`rgbd` mode, no usable IMU), a
+  /// frame with at least this many features keeps it in use: giving up the
+  /// only sensor over a short dip below min_tracked_features (a sharp turn)
+  /// loses the motion of the whole recovery hold.
+  int min_features_alone = 8;
   double imu_max_gap_s = 0.05;     ///< a gap longer than this is reported
   double gyro_saturation = 20.0;   ///< rad/s
   double accel_saturation = 150.0;  ///< m/s^2
