@@ -43,6 +43,39 @@ TEST(RunPipeline, SimulatedRecordingDeclaresItsImuGrade) {
   EXPECT_THROW(ApplyRecordingImuSpec(bad, &c), ConfigError);
 }
 
+// A camera usable only from 8 s (the car moves from 3 s): vi mode has no
+// estimate before, those frames hold placeholders, and the errors start at
+// the first estimate (the devkit over the placeholders as well is far worse;
+// with the camera from the start nothing is left out).
+TEST(RunPipeline, ErrorsStartAtTheFirstEstimate) {
+  RunOptions ro;
+  ro.config.mode = "vi";
+  const RunResult late = RunOnInput(InputFromSimulation(Drive(), DepthSource::kTruth, 0.0, 8.0), ro);
+  ASSERT_TRUE(late.has_gt);
+  const size_t f0 = late.first_estimated_frame;
+  ASSERT_LT(f0, late.t_ns.size());
+  EXPECT_GE(DtSec(late.t_ns.front(), late.t_ns[f0]), 8.0 - 1e-6);
+  EXPECT_LE(DtSec(late.t_ns.front(), late.t_ns[f0]), 8.0 + 0.11);
+  auto from = [f0](const std::vector<Eigen::Isometry3d>& v) {
+    return std::vector<Eigen::Isometry3d>(v.begin() + static_cast<std::ptrdiff_t>(f0), v.end());
+  };
+  const KittiOdometryErrors sub = KittiDevkitErrors(from(late.gt_camera_poses), from(late.est_camera_poses));
+  const KittiOdometryErrors all = KittiDevkitErrors(late.gt_camera_poses, late.est_camera_poses);
+  ASSERT_GT(sub.count, 0u);
+  EXPECT_EQ(late.kitti.count, sub.count);
+  EXPECT_DOUBLE_EQ(late.kitti.t_err_pct, sub.t_err_pct);
+  EXPECT_LT(all.count - sub.count, sub.count);
+  std::cerr << "from frame " << f0 << ": t_err " << sub.t_err_pct << " % (" << sub.count << " segments); every frame "
+            << all.t_err_pct << " % (" << all.count << ")\n";
+  EXPECT_GT(all.t_err_pct, 2.0 * sub.t_err_pct);
+  EXPECT_LT(late.kitti.t_err_pct, 2.0);
+  const nlohmann::json j = RunResultToJson(late);
+  EXPECT_EQ(j.at("first_estimated_frame").get<size_t>(), f0);
+  const RunResult early = RunOnInput(InputFromSimulation(Drive(), DepthSource::kTruth), ro);
+  EXPECT_EQ(early.first_estimated_frame, 0u);
+  std::cerr << "camera from the start: t_err " << early.kitti.t_err_pct << " %\n";
+}
+
 // imu mode from the true start on a 90 s mixed route: told the true
 // (oxts-grade) IMU, the window drifts far less than with the config's
 // MEMS-grade IMU noise on the same data (measured: t_err 3.3 % against

@@ -120,6 +120,9 @@ BenchRow RunOne(RunInput input, const std::string& seq, const std::string& run, 
     row.r_err_deg_per_100m = r.kitti.r_err_deg_per_100m;
     row.segments = static_cast<int>(r.kitti.count);
     row.ate_rmse_m = r.ate.translation_m.rmse;
+    row.first_estimate_s = r.first_estimated_frame < r.t_ns.size()
+                               ? DtSec(r.t_ns.front(), r.t_ns[r.first_estimated_frame])
+                               : r.data_duration_s;
     row.path_m = r.path_length_m;
     row.duration_s = r.data_duration_s;
     row.wall_s = r.wall_time_s;
@@ -361,6 +364,17 @@ std::string BenchMarkdown(const BenchReport& rep) {
     }
   }
   o << "\n\n";
+  {
+    std::ostringstream late;
+    for (const BenchRow& r : rep.rows)
+      if (!r.sequence.empty() && r.ok && r.first_estimate_s > 0.0)
+        late << (late.tellp() > 0 ? ", " : "") << r.sequence << " " << r.run << " " << std::setprecision(1)
+             << r.first_estimate_s << " s";
+    if (late.tellp() > 0)
+      o << "Errors are measured from each run's first estimate; runs that start after the recording (the camera "
+           "not yet usable): "
+        << late.str() << ".\n\n";
+  }
   // Dropout.
   bool any_dropout = false;
   for (const std::string& s : rep.options.sequences) {
@@ -443,6 +457,7 @@ nlohmann::json BenchJson(const BenchReport& rep) {
                         {"solve_s", r.solve_s},           {"marginalization_s", r.marginalization_s},
                         {"estimator_s", r.estimator_s},   {"median_update_ms", r.median_update_ms}};
     x["segments"] = r.segments;
+    x["first_estimate_s"] = r.first_estimate_s;
     if (r.ok) x["ate_rmse_m"] = r.ate_rmse_m;
     if (r.ok && r.segments > 0) {  // the devkit needs 100 m of path
       x["t_err_pct"] = r.t_err_pct;

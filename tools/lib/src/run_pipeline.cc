@@ -129,9 +129,13 @@ RunInput InputFromSimulation(const sim::SimRecording& rec, DepthSource depth, do
     };
   } else {
     auto rng = std::make_shared<std::mt19937>(seed);
-    in.depths = [r, rng, scan_at, frames = in.frames](size_t i) {
+    // At the frames with a Lidar scan, as the association would be; at every
+    // frame when the recording has no scans (before, none at all: rgbd then
+    // ran without metric scale, t_err ~100 % on a 90 s route).
+    const bool every_frame = rec.lidar_times.empty();
+    in.depths = [r, rng, scan_at, every_frame, frames = in.frames](size_t i) {
       std::vector<FeatureDepth> out;
-      if (scan_at.find(r->frames[i].features.t_ns) == scan_at.end()) return out;
+      if (!every_frame && scan_at.find(r->frames[i].features.t_ns) == scan_at.end()) return out;
       const auto& f = r->frames[i];
       std::normal_distribution<double> n(0.0, 1.0);
       for (size_t k = 0; k < frames[i].observations.size() && k < f.truth.size(); ++k) {
@@ -304,11 +308,14 @@ RunResult RunOnInput(const RunInput& in, const RunOptions& options) {
   // One pose per frame (the last trajectory point at each frame time).
   std::map<TimeNs, TrajectoryPoint> at;
   for (const TrajectoryPoint& p : est.Trajectory()) at[p.t_ns] = p;
+  res.first_estimated_frame = n;
   for (size_t i = 0; i < n; ++i) {
     const TimeNs t = in.frames[i].t_ns + SecToNs(in.calib.time_offset_camera_s);
     auto it = at.find(t);
     res.t_ns.push_back(t);
     if (it != at.end()) {
+      if (it->second.mode != EstimatorMode::kNone)
+        res.first_estimated_frame = std::min(res.first_estimated_frame, i);
       res.T_W_B.push_back(it->second.T_W_B);
       res.modes.push_back(it->second.mode);
     } else {
@@ -330,8 +337,16 @@ RunResult RunOnInput(const RunInput& in, const RunOptions& options) {
     res.has_gt = true;
     res.gt_camera_poses = CameraPosesFromStates(in.gt_frames, in.calib.T_B_C);
     for (const NavState& s : in.gt_frames) res.gt_T_W_B.push_back(s.T_W_B());
-    res.kitti = KittiDevkitErrors(res.gt_camera_poses, res.est_camera_poses);
-    res.ate = ComputeAte(res.gt_T_W_B, res.T_W_B, Alignment::kSE3);
+    // Frames before the first estimate hold placeholders (identity): a
+    // devkit segment that starts there measures nothing the estimator did
+    // (simulated KITTI 01, camera usable from 2.2 s: 24 such segments of
+    // 676 at 44 % each made vi's t_err 1.95 % instead of 0.40 %).
+    const size_t f0 = res.first_estimated_frame + 1 < n ? res.first_estimated_frame : 0;
+    auto from = [f0](const std::vector<Eigen::Isometry3d>& v) {
+      return std::vector<Eigen::Isometry3d>(v.begin() + static_cast<std::ptrdiff_t>(f0), v.end());
+    };
+    res.kitti = KittiDevkitErrors(from(res.gt_camera_poses), from(res.est_camera_poses));
+    res.ate = ComputeAte(from(res.gt_T_W_B), from(res.T_W_B), Alignment::kSE3);
     for (size_t i = 1; i < n; ++i)
       res.path_length_m += (res.gt_T_W_B[i].translation() - res.gt_T_W_B[i - 1].translation()).norm();
     // Drift per mode: 1 s relative-pose steps that lie entirely in one mode.
@@ -406,6 +421,8 @@ nlohmann::json RunResultToJson(const RunResult& r) {
     j["kitti_t_err_pct"] = r.kitti.t_err_pct;
     j["kitti_r_err_deg_per_100m"] = r.kitti.r_err_deg_per_100m;
     j["kitti_segments"] = r.kitti.count;
+    j["first_estimated_frame"] = r.first_estimated_frame;
+    j["first_estimate_s"] = r.first_estimated_frame < r.t_ns.size() ? DtSec(r.t_ns.front(), r.t_ns[r.first_estimated_frame]) : -1.0;
     j["ate_rmse_m"] = r.ate.translation_m.rmse;
     nlohmann::json pm = nlohmann::json::array();
     for (const ModeErrorStats& m : r.per_mode)
@@ -449,6 +466,12 @@ std::string FormatRunTable(const RunResult& r) {
     }
     o << "  ATE (SE(3) aligned): RMSE " << std::setprecision(3) << r.ate.translation_m.rmse << " m, max "
       << r.ate.translation_m.max << " m\n";
+    if (r.first_estimated_frame >= r.t_ns.size()) {
+      o << "  no frame has an estimate: the errors are of the placeholder poses\n";
+    } else if (r.first_estimated_frame > 0) {
+      o << "  errors from frame " << r.first_estimated_frame << " (t = " << std::setprecision(2)
+        << DtSec(r.t_ns.front(), r.t_ns[r.first_estimated_frame]) << " s), the first with an estimate\n";
+    }
   }
   o << "\n  mode switches\n";
   if (r.switches.empty()) o << "  (none)\n";

@@ -62,6 +62,9 @@ struct BenchRow {
   double t_err_pct = 0.0, r_err_deg_per_100m = 0.0;
   int segments = 0;  ///< devkit segments pooled (0: path under 100 m, no t_err)
   double ate_rmse_m = 0.0;
+  /// Seconds from the recording's first frame to the run's first estimate;
+  /// t_err and ATE start there (RunResult::first_estimated_frame).
+  double first_estimate_s = 0.0;
   double path_m = 0.0, duration_s = 0.0, wall_s = 0.0;
   /// CPU seconds of this run's thread: the whole run (simulation excluded),
   /// the Lidar depth association inside it (simulated scans + association),

@@ -75,7 +75,7 @@ struct RunInput {
 /// Where Lidar depths come from for simulated recordings.
 enum class DepthSource {
   kLidar,  ///< simulated scans + the Lidar depth association front end
-  kTruth,  ///< the true depth plus Gaussian noise of the config's depth sigma
+  kTruth,  ///< the true depth plus Gaussian noise (0.05 m + 0.5 %) at the frames with a scan, at every frame without Lidar
 };
 
 /// Streams of a simulated recording; `camera_off_s`..`camera_on_s` (seconds
@@ -146,8 +146,14 @@ struct RunResult {
   bool has_gt = false;
   std::vector<Eigen::Isometry3d> est_camera_poses, gt_camera_poses;  ///< T_C0_Ck
   std::vector<Eigen::Isometry3d> gt_T_W_B;
-  KittiOdometryErrors kitti;
-  AteResult ate;
+  /// The first frame with an estimate. The frames before it (a camera that
+  /// becomes usable only after the recording starts) hold placeholder poses
+  /// and are left out of `kitti` and `ate`; later frames without an estimate
+  /// (outages) stay in. == t_ns.size() when nothing was estimated (then the
+  /// errors are of the placeholders, every frame).
+  std::size_t first_estimated_frame = 0;
+  KittiOdometryErrors kitti;  ///< from first_estimated_frame on
+  AteResult ate;              ///< from first_estimated_frame on
   double path_length_m = 0.0;
   std::vector<ModeErrorStats> per_mode;
 };
