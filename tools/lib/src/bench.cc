@@ -368,7 +368,7 @@ std::string BenchMarkdown(const BenchReport& rep) {
     std::ostringstream late;
     for (const BenchRow& r : rep.rows)
       if (!r.sequence.empty() && r.ok && r.first_estimate_s > 0.0)
-        late << (late.tellp() > 0 ? ", " : "") << r.sequence << " " << r.run << " " << std::setprecision(1)
+        late << (late.tellp() > 0 ? ", " : "") << r.sequence << " " << r.run << " " << std::fixed << std::setprecision(1)
              << r.first_estimate_s << " s";
     if (late.tellp() > 0)
       o << "Errors are measured from each run's first estimate; runs that start after the recording (the camera "
