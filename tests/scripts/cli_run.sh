@@ -56,6 +56,8 @@ if "$avslam" simulate --route city --route-duration 30 --seed 3 --out "$tmp/rec"
   done
   # The folder's sim.json declares the IMU; --imu-noise recording uses it.
   json_check "run --dataset imu_noise" "$tmp/rec_imu_summary.json" "j['imu_noise'] == 'config'"
+  check "run --dataset --depth truth" 2 "$avslam" run --dataset "$tmp/rec" --mode rgbd --depth truth --quiet --out "$tmp/rec_t.txt"
+  expect_text "run --dataset --depth truth" "--depth truth applies to simulated runs only"
   check "run --dataset --imu-noise recording" 0 "$avslam" run --dataset "$tmp/rec" --mode imu --imu-noise recording --quiet --out "$tmp/rec_sim.txt"
   json_check "run --dataset --imu-noise recording" "$tmp/rec_sim_summary.json" "j['imu_noise'] == 'simulated oxts grade'"
 else

@@ -93,6 +93,9 @@ int RunRun(const std::vector<std::string>& argv) {
     if (demo) input.name = "built-in mixed drive (seed 1), camera outage " + outage + " s";
   } else {
     if (off >= 0) throw UsageError("run: --camera-outage applies to simulated runs only");
+    if (depth == "truth")
+      throw UsageError("run: --depth truth applies to simulated runs only (a --dataset folder's depths come from its "
+                       "velodyne_points/)");
     input = avslam::InputFromRecording(*recording, frontend == "images");
   }
   if (input.frames.empty()) throw avslam::InputError(args.Get("dataset"), 0, "", "no camera frames or feature frames");
