@@ -120,9 +120,7 @@ BenchRow RunOne(RunInput input, const std::string& seq, const std::string& run, 
     row.r_err_deg_per_100m = r.kitti.r_err_deg_per_100m;
     row.segments = static_cast<int>(r.kitti.count);
     row.ate_rmse_m = r.ate.translation_m.rmse;
-    row.first_estimate_s = r.first_estimated_frame < r.t_ns.size()
-                               ? DtSec(r.t_ns.front(), r.t_ns[r.first_estimated_frame])
-                               : r.data_duration_s;
+    row.first_estimate_s = r.first_estimate_s >= 0.0 ? r.first_estimate_s : r.data_duration_s;
     row.path_m = r.path_length_m;
     row.duration_s = r.data_duration_s;
     row.wall_s = r.wall_time_s;

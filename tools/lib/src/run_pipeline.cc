@@ -324,6 +324,8 @@ RunResult RunOnInput(const RunInput& in, const RunOptions& options) {
     }
   }
   if (n > 1) res.data_duration_s = DtSec(res.t_ns.front(), res.t_ns.back());
+  res.first_estimate_s =
+      res.first_estimated_frame < n ? DtSec(res.t_ns.front(), res.t_ns[res.first_estimated_frame]) : -1.0;
   std::vector<NavState> est_states;
   for (size_t i = 0; i < n; ++i) {
     NavState s;
@@ -422,7 +424,7 @@ nlohmann::json RunResultToJson(const RunResult& r) {
     j["kitti_r_err_deg_per_100m"] = r.kitti.r_err_deg_per_100m;
     j["kitti_segments"] = r.kitti.count;
     j["first_estimated_frame"] = r.first_estimated_frame;
-    j["first_estimate_s"] = r.first_estimated_frame < r.t_ns.size() ? DtSec(r.t_ns.front(), r.t_ns[r.first_estimated_frame]) : -1.0;
+    j["first_estimate_s"] = r.first_estimate_s;
     j["ate_rmse_m"] = r.ate.translation_m.rmse;
     nlohmann::json pm = nlohmann::json::array();
     for (const ModeErrorStats& m : r.per_mode)
@@ -470,7 +472,7 @@ std::string FormatRunTable(const RunResult& r) {
       o << "  no frame has an estimate: the errors are of the placeholder poses\n";
     } else if (r.first_estimated_frame > 0) {
       o << "  errors from frame " << r.first_estimated_frame << " (t = " << std::setprecision(2)
-        << DtSec(r.t_ns.front(), r.t_ns[r.first_estimated_frame]) << " s), the first with an estimate\n";
+        << r.first_estimate_s << " s), the first with an estimate\n";
     }
   }
   o << "\n  mode switches\n";

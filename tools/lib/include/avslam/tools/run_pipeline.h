@@ -152,6 +152,9 @@ struct RunResult {
   /// (outages) stay in. == t_ns.size() when nothing was estimated (then the
   /// errors are of the placeholders, every frame).
   std::size_t first_estimated_frame = 0;
+  /// Seconds from the first frame to first_estimated_frame; -1 when nothing
+  /// was estimated.
+  double first_estimate_s = 0.0;
   KittiOdometryErrors kitti;  ///< from first_estimated_frame on
   AteResult ate;              ///< from first_estimated_frame on
   double path_length_m = 0.0;
