@@ -128,6 +128,7 @@ TEST(Config, EachValidationErrorNamesFieldValueAndConstraint) {
       {R"({"noise": {"depth_sigma_relative": -1}})", "noise.depth_sigma_relative = -1; must be >= 0"},
       {R"({"noise": {"nonholonomic_lateral_sigma": 0}})", "noise.nonholonomic_lateral_sigma = 0; must be > 0"},
       {R"({"noise": {"nonholonomic_vertical_sigma": 0}})", "noise.nonholonomic_vertical_sigma = 0; must be > 0"},
+      {R"({"noise": {"nonholonomic_vertical_gate": -1}})", "noise.nonholonomic_vertical_gate = -1; must be >= 0"},
       {R"({"noise": {"zero_velocity_sigma": 0}})", "noise.zero_velocity_sigma = 0; must be > 0"},
       {R"({"noise": {"stationary_gyro_threshold": 0}})", "noise.stationary_gyro_threshold = 0; must be > 0"},
       {R"({"noise": {"stationary_accel_threshold": 0}})", "noise.stationary_accel_threshold = 0; must be > 0"},

@@ -83,6 +83,37 @@ TEST(ImuMode, NoiseFreeImuWithNonHolonomicStaysOnIntegration) {
   EXPECT_LT(final_nh, 1.5 * final_plain);
 }
 
+// The test trajectory's body-frame vertical velocity reaches ~0.5 m/s (it
+// climbs while pitching independently), where a car's is ~0: a tight
+// vertical non-holonomic row then pulls the estimate off the IMU. The gate
+// (noise.nonholonomic_vertical_gate) leaves the row out at the keyframes
+// whose predicted vertical speed exceeds it.
+TEST(ImuMode, VerticalGateDropsTheRowWhereTheMotionViolatesIt) {
+  SimDriveOptions o;
+  o.duration_s = 10.0;
+  NearlyNoiseFree(&o);
+  SimDrive sim(o);
+  auto run = [&](double gate, long* gated, double* final_err) {
+    Config c = ImuConfig();
+    c.noise.nonholonomic_vertical_sigma = 0.05;
+    c.noise.nonholonomic_vertical_gate = gate;
+    Estimator est(c, sim.calib);
+    est.SetInitialState(sim.TrueState(0.0), true);
+    sim.Run(&est);
+    EXPECT_EQ(est.mode(), EstimatorMode::kImu);
+    *gated = est.Stats().nonholonomic_vertical_gated;
+    return sim.RelativePositionRmse(est.Trajectory(), final_err);
+  };
+  long gated_off = 0, gated_on = 0;
+  double final_off = 0.0, final_on = 0.0;
+  const double off = run(0.0, &gated_off, &final_off), on = run(0.1, &gated_on, &final_on);
+  std::cout << "vertical row sigma 0.05 m/s: rmse " << off << " m (final " << final_off << ") ungated, " << on
+            << " m (final " << final_on << ") gated at 0.1 m/s, " << gated_on << " keyframes gated\n";
+  EXPECT_EQ(gated_off, 0);
+  EXPECT_GT(gated_on, 0);
+  EXPECT_LT(on, 0.5 * off);
+}
+
 // A 10 Hz IMU at rest, started with a forward velocity 0.15 m/s off (below zero_velocity_max_speed): only
 // zero velocity can remove the error (the non-holonomic factors leave the
 // forward axis free). The stationarity test looks at the last second of

@@ -33,7 +33,7 @@ bool IsValidModeName(const std::string& mode) { return OneOf(mode, {"imu", "rgbd
 #define AVSLAM_LOSS_FIELDS(X) X(reprojection) X(reprojection_scale) X(depth) X(depth_scale) X(chi2_gate)
 #define AVSLAM_NOISE_FIELDS(X)                                                                             \
   X(pixel_sigma) X(depth_sigma_m) X(depth_sigma_relative) X(nonholonomic_lateral_sigma)                    \
-      X(nonholonomic_vertical_sigma) X(nonholonomic_lateral_accel_gain) X(nonholonomic_mount_angle_sigma_rad) X(nonholonomic_mount_lever_sigma_m) X(imu_sample_model) X(zero_velocity_sigma) X(stationary_gyro_threshold)                   \
+      X(nonholonomic_vertical_sigma) X(nonholonomic_vertical_gate) X(nonholonomic_lateral_accel_gain) X(nonholonomic_mount_angle_sigma_rad) X(nonholonomic_mount_lever_sigma_m) X(imu_sample_model) X(zero_velocity_sigma) X(stationary_gyro_threshold)                   \
           X(stationary_accel_threshold) X(stationary_window_s) X(zero_velocity_max_speed) X(gravity) X(initial_position_sigma_m) X(initial_rotation_sigma_rad) \
               X(initial_velocity_sigma) X(initial_gyro_bias_sigma) X(initial_accel_bias_sigma)             \
                   X(rgbd_velocity_sigma)
@@ -206,6 +206,7 @@ Status NoiseConfig::Validate(const std::string& prefix) const {
   v.Ge("depth_sigma_relative", depth_sigma_relative, 0.0);
   v.Gt("nonholonomic_lateral_sigma", nonholonomic_lateral_sigma, 0.0);
   v.Gt("nonholonomic_vertical_sigma", nonholonomic_vertical_sigma, 0.0);
+  v.Ge("nonholonomic_vertical_gate", nonholonomic_vertical_gate, 0.0);
   v.Ge("nonholonomic_lateral_accel_gain", nonholonomic_lateral_accel_gain, 0.0);
   v.Ge("nonholonomic_mount_angle_sigma_rad", nonholonomic_mount_angle_sigma_rad, 0.0);
   v.Ge("nonholonomic_mount_lever_sigma_m", nonholonomic_mount_lever_sigma_m, 0.0);
@@ -233,6 +234,7 @@ Status NoiseConfig::Validate(const std::string& prefix) const {
   RequireFinite(&v, "depth_sigma_relative", depth_sigma_relative);
   RequireFinite(&v, "nonholonomic_lateral_sigma", nonholonomic_lateral_sigma);
   RequireFinite(&v, "nonholonomic_vertical_sigma", nonholonomic_vertical_sigma);
+  RequireFinite(&v, "nonholonomic_vertical_gate", nonholonomic_vertical_gate);
   RequireFinite(&v, "nonholonomic_lateral_accel_gain", nonholonomic_lateral_accel_gain);
   RequireFinite(&v, "nonholonomic_mount_angle_sigma_rad", nonholonomic_mount_angle_sigma_rad);
   RequireFinite(&v, "nonholonomic_mount_lever_sigma_m", nonholonomic_mount_lever_sigma_m);

@@ -716,8 +716,20 @@ class EstimatorImpl {
     }
     kf->prior = prior;
     kf->nonholonomic = UsesImu(mode_);
+    kf->nonholonomic_vertical = VerticalRowHolds(s0);
     if (have_imu_) kf->omega_B = last_imu_.gyro - s0.bias.gyro;
     FinishKeyframe(std::move(kf), obs);
+  }
+
+  // noise.nonholonomic_vertical_gate: false when the state's vehicle-frame
+  // vertical speed exceeds the gate.
+  bool VerticalRowHolds(const FullState& s) {
+    const double gate = cfg_.noise.nonholonomic_vertical_gate;
+    if (!(gate > 0.0)) return true;
+    const Eigen::Vector3d v_V = calib_.T_B_V.linear().transpose() * (s.nav.R_W_B.transpose() * s.nav.v_W);
+    if (std::abs(v_V.z()) <= gate) return true;
+    ++stats_.nonholonomic_vertical_gated;
+    return false;
   }
 
   void CreateKeyframe(TimeNs t, const std::map<std::uint64_t, Eigen::Vector2d>* obs) {
@@ -774,6 +786,7 @@ class EstimatorImpl {
     if (UsesImu(mode_) && imu_ok) {
       kf->imu_link = true;
       kf->nonholonomic = true;
+      kf->nonholonomic_vertical = VerticalRowHolds(s);
       kf->stationary = RecentlyStationary() && s.nav.v_W.norm() < cfg_.noise.zero_velocity_max_speed;
     } else if (UsesCamera(mode_)) {
       // Constant-velocity guess, refined against the window's landmarks.

@@ -27,16 +27,21 @@ ceres::CostFunction* MakeHostDepthCost(double depth_m, double sigma_m) {
   return new LidarDepthPriorFactor(depth_m, sigma_m);
 }
 
+namespace {
+// A gated-out vertical row keeps its place with no weight (1e-12 of a 1 m/s sigma's).
+constexpr double kNoVerticalSigma = 1e6;
+}  // namespace
+
 ceres::CostFunction* MakeNonholonomicCost(const Calibration& calib, const NoiseConfig& noise,
-                                          const Eigen::Vector3d& omega_B, double speed) {
+                                          const Eigen::Vector3d& omega_B, double speed, bool vertical) {
   return NonHolonomicFactor::Create(calib.T_B_V, noise.NonholonomicLateralSigma(omega_B.z(), speed),
-                                    noise.nonholonomic_vertical_sigma);
+                                    vertical ? noise.nonholonomic_vertical_sigma : kNoVerticalSigma);
 }
 
 ceres::CostFunction* MakeNonholonomicMountCost(const Calibration& calib, const NoiseConfig& noise,
-                                               const Eigen::Vector3d& omega_B, double speed) {
+                                               const Eigen::Vector3d& omega_B, double speed, bool vertical) {
   return NonHolonomicMountFactor::Create(calib.T_B_V, noise.NonholonomicLateralSigma(omega_B.z(), speed),
-                                         noise.nonholonomic_vertical_sigma, omega_B);
+                                         vertical ? noise.nonholonomic_vertical_sigma : kNoVerticalSigma, omega_B);
 }
 
 ceres::CostFunction* MakeMountPriorCost(const NoiseConfig& noise) {

@@ -21,13 +21,14 @@ ceres::CostFunction* MakeHostDepthCost(double depth_m, double sigma_m);
 /// Undistorted normalised bearing (x_n, y_n, 1) of a measured pixel.
 Eigen::Vector3d BearingOfPixel(const PinholeCamera& camera, const Eigen::Vector2d& uv);
 /// Blocks (pose 7, velocity 3): lateral and vertical vehicle-frame velocity
-/// (lateral sigma from NoiseConfig::NonholonomicLateralSigma).
+/// (lateral sigma from NoiseConfig::NonholonomicLateralSigma; `vertical`
+/// false: the vertical row has no weight).
 ceres::CostFunction* MakeNonholonomicCost(const Calibration& calib, const NoiseConfig& noise,
-                                          const Eigen::Vector3d& omega_B, double speed);
+                                          const Eigen::Vector3d& omega_B, double speed, bool vertical = true);
 /// Blocks (pose 7, velocity 3, mount 3): as above with the mounting
 /// [dpitch, dyaw, dx] estimated and the lever arm of omega_B.
 ceres::CostFunction* MakeNonholonomicMountCost(const Calibration& calib, const NoiseConfig& noise,
-                                               const Eigen::Vector3d& omega_B, double speed);
+                                               const Eigen::Vector3d& omega_B, double speed, bool vertical = true);
 /// Blocks (mount 3): the zero-mean prior of the mounting (config sigmas).
 ceres::CostFunction* MakeMountPriorCost(const NoiseConfig& noise);
 /// Blocks (velocity 3): v_W / sigma.

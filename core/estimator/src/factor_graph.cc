@@ -169,10 +169,10 @@ BuildResult BuildProblem(FactorGraph& graph, const Config& config, const Calibra
       // The lateral sigma's speed is the current estimate's (fixed during the solve).
       const double speed = Eigen::Map<const Eigen::Vector3d>(kf->vel.data()).norm();
       if (options.vehicle_mount) {
-        problem->AddResidualBlock(MakeNonholonomicMountCost(calib, noise, kf->omega_B, speed), nullptr,
+        problem->AddResidualBlock(MakeNonholonomicMountCost(calib, noise, kf->omega_B, speed, kf->nonholonomic_vertical), nullptr,
                                   kf->pose.data(), kf->vel.data(), options.vehicle_mount);
       } else {
-        problem->AddResidualBlock(MakeNonholonomicCost(calib, noise, kf->omega_B, speed), nullptr, kf->pose.data(),
+        problem->AddResidualBlock(MakeNonholonomicCost(calib, noise, kf->omega_B, speed, kf->nonholonomic_vertical), nullptr, kf->pose.data(),
                                   kf->vel.data());
       }
       ++out.nonholonomic_factors;

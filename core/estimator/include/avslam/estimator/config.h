@@ -85,6 +85,11 @@ struct NoiseConfig {
   /// (a turn) while a factor is applied at every 0.1 s keyframe.
   double nonholonomic_lateral_sigma = 1.0;
   double nonholonomic_vertical_sigma = 1.0;   ///< m/s, vehicle-frame z velocity (as the lateral)
+  /// m/s; > 0: a keyframe whose predicted vehicle-frame vertical speed
+  /// exceeds this gets no vertical row (the factor's assumption plainly
+  /// fails there: a ramp, or a reference trajectory whose attitude and
+  /// velocity disagree). 0: never gated.
+  double nonholonomic_vertical_gate = 0.0;
   /// s: the lateral sigma grows with the lateral acceleration |omega_z| |v|
   /// (tyre slip in turns): sigma^2 = nonholonomic_lateral_sigma^2 +
   /// (gain |omega_z| |v|)^2, omega_z the keyframe's mean yaw rate and |v| its

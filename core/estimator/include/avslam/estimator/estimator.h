@@ -115,6 +115,7 @@ struct EstimatorStats {
   long frames_frozen = 0;       ///< frames identical to the previous one (not used)
   long lidar_scans_rejected = 0;  ///< scans with fewer than health.min_lidar_points finite points
   long health_events = 0;       ///< every HealthEvent (HealthEvents() keeps the first 1000)
+  long nonholonomic_vertical_gated = 0;  ///< keyframes without the vertical row (noise.nonholonomic_vertical_gate)
   double solve_time_s = 0.0;
   double marginalization_time_s = 0.0;
   double total_time_s = 0.0;    ///< in the Add* calls

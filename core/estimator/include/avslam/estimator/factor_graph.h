@@ -50,6 +50,9 @@ struct GraphKeyframe {
   std::shared_ptr<ImuPreintegration> pim;
   bool imu_link = false;
   bool nonholonomic = false;
+  /// False: the non-holonomic factor leaves out its vertical row
+  /// (noise.nonholonomic_vertical_gate).
+  bool nonholonomic_vertical = true;
   /// Bias-corrected body rate at the keyframe (rad/s, in B): the lever-arm
   /// term of the non-holonomic factor.
   Eigen::Vector3d omega_B = Eigen::Vector3d::Zero();
