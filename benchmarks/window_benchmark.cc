@@ -434,9 +434,17 @@ void MakeViWindow(ViWindow* out, unsigned seed, bool with_marg_kf) {
   }
 }
 
+// Where one W4 update's time goes (seconds): the problem build, Ceres'
+// solve (and, of it, the preprocessor, the residual and Jacobian
+// evaluations and the linear solver), the marginalisation and the problem's
+// destruction.
+struct ViPhases {
+  double build = 0, solve = 0, preprocess = 0, residuals = 0, jacobians = 0, linear = 0, marg = 0, teardown = 0;
+};
+
 // One window update: build + solve (8 iterations, DENSE_SCHUR); with_marg
 // adds the marginalisation of the oldest keyframe and its landmarks.
-void ViUpdate(ViWindow* w, bool with_marg, int* residuals, double* cost) {
+void ViUpdate(ViWindow* w, bool with_marg, int* residuals, double* cost, ViPhases* ph) {
   Config cfg;
   cfg.solver.linear_solver = "DENSE_SCHUR";
   cfg.solver.max_iterations = 8;
@@ -444,32 +452,54 @@ void ViUpdate(ViWindow* w, bool with_marg, int* residuals, double* cost) {
   cfg.solver.function_tolerance = 1e-12;
   cfg.solver.gradient_tolerance = 1e-14;
   cfg.solver.parameter_tolerance = 1e-14;
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  BuildOptions bo;
-  bo.first = w->prior ? 1 : 0;
-  bo.marginalization_prior = w->prior;
-  const BuildResult br = BuildProblem(w->graph, cfg, w->calib, bo, &problem);
-  *residuals = br.reprojection_residuals;
-  ceres::Solver::Options so;
-  FillSolverOptions(cfg.solver, false, &so);
-  ceres::Solver::Summary sum;
-  SolveCeres(so, &problem, &sum);  // as the Estimator solves its window
-  *cost = sum.final_cost;
-  if (with_marg) {
-    GraphKeyframe* old = w->graph.keyframes[bo.first].get();
-    std::vector<double*> blocks = {old->pose.data(), old->vel.data(), old->bias.data()};
-    for (auto& [key, lm] : w->graph.landmarks)
-      if (!lm->retired && lm->host_id == old->id && problem.HasParameterBlock(&lm->inv_depth))
-        blocks.push_back(&lm->inv_depth);
-    MarginalizationOptions mo;
-    mo.skip_failed_residuals = true;
-    Marginalizer m(mo);
-    m.AddFromProblem(problem, blocks);
-    LinearizedPrior p;
-    benchmark::DoNotOptimize(m.Marginalize(&p));
+  auto t = Clock::now();
+  auto lap = [&t](double* into) {
+    const auto now = Clock::now();
+    *into = Sec(t, now);
+    t = now;
+  };
+  {
+    ceres::Problem::Options po;
+    po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    BuildOptions bo;
+    bo.first = w->prior ? 1 : 0;
+    bo.marginalization_prior = w->prior;
+    const BuildResult br = BuildProblem(w->graph, cfg, w->calib, bo, &problem);
+    *residuals = br.reprojection_residuals;
+    lap(&ph->build);
+    ceres::Solver::Options so;
+    FillSolverOptions(cfg.solver, false, &so);
+    ceres::Solver::Summary sum;
+    SolveCeres(so, &problem, &sum);  // as the Estimator solves its window
+    *cost = sum.final_cost;
+    lap(&ph->solve);
+    ph->preprocess = sum.preprocessor_time_in_seconds;
+    ph->residuals = sum.residual_evaluation_time_in_seconds;
+    ph->jacobians = sum.jacobian_evaluation_time_in_seconds;
+    ph->linear = sum.linear_solver_time_in_seconds;
+    if (with_marg) {
+      GraphKeyframe* old = w->graph.keyframes[bo.first].get();
+      std::vector<double*> blocks = {old->pose.data(), old->vel.data(), old->bias.data()};
+      for (auto& [key, lm] : w->graph.landmarks)
+        if (!lm->retired && lm->host_id == old->id && problem.HasParameterBlock(&lm->inv_depth))
+          blocks.push_back(&lm->inv_depth);
+      MarginalizationOptions mo;
+      mo.skip_failed_residuals = true;
+      Marginalizer m(mo);
+      m.AddFromProblem(problem, blocks);
+      LinearizedPrior p;
+      benchmark::DoNotOptimize(m.Marginalize(&p));
+      lap(&ph->marg);
+    }
   }
+  lap(&ph->teardown);
+}
+
+double MedianMs(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return 1e3 * v[v.size() / 2];
 }
 
 void BM_W4_ViWindow(benchmark::State& state) {
@@ -478,14 +508,17 @@ void BM_W4_ViWindow(benchmark::State& state) {
   double cost = 0.0;
   unsigned seed = 1;
   std::vector<double> times;
+  std::vector<ViPhases> phases;
   for (auto _ : state) {
     state.PauseTiming();
     ViWindow w;
     MakeViWindow(&w, seed++, true);
     state.ResumeTiming();
     const auto t0 = Clock::now();
-    ViUpdate(&w, with_marg, &residuals, &cost);
+    ViPhases ph;
+    ViUpdate(&w, with_marg, &residuals, &cost, &ph);
     times.push_back(Sec(t0, Clock::now()));
+    phases.push_back(ph);
   }
   std::sort(times.begin(), times.end());
   state.counters["reprojection_residuals"] = residuals;
@@ -494,6 +527,19 @@ void BM_W4_ViWindow(benchmark::State& state) {
     state.counters["median_ms"] = 1e3 * times[times.size() / 2];
     state.counters["p95_ms"] = 1e3 * times[static_cast<size_t>(0.95 * (times.size() - 1))];
   }
+  auto median_of = [&](double ViPhases::*f) {
+    std::vector<double> v;
+    for (const ViPhases& p : phases) v.push_back(p.*f);
+    return MedianMs(v);
+  };
+  state.counters["build_ms"] = median_of(&ViPhases::build);
+  state.counters["solve_ms"] = median_of(&ViPhases::solve);
+  state.counters["ceres_preprocess_ms"] = median_of(&ViPhases::preprocess);
+  state.counters["ceres_residual_ms"] = median_of(&ViPhases::residuals);
+  state.counters["ceres_jacobian_ms"] = median_of(&ViPhases::jacobians);
+  state.counters["ceres_linear_ms"] = median_of(&ViPhases::linear);
+  state.counters["marg_ms"] = median_of(&ViPhases::marg);
+  state.counters["teardown_ms"] = median_of(&ViPhases::teardown);
 }
 BENCHMARK(BM_W4_ViWindow)
     ->ArgName("with_marginalization")
