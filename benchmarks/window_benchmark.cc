@@ -444,8 +444,10 @@ struct ViPhases {
 
 // One window update: build + solve (8 iterations, DENSE_SCHUR); with_marg
 // adds the marginalisation of the oldest keyframe and its landmarks.
-void ViUpdate(ViWindow* w, bool with_marg, int* residuals, double* cost, ViPhases* ph) {
+void ViUpdate(ViWindow* w, bool with_marg, const std::string& window_solver, int* residuals, double* cost,
+              ViPhases* ph) {
   Config cfg;
+  cfg.solver.window_solver = window_solver;
   cfg.solver.linear_solver = "DENSE_SCHUR";
   cfg.solver.max_iterations = 8;
   cfg.solver.max_time_s = 10.0;
@@ -468,16 +470,21 @@ void ViUpdate(ViWindow* w, bool with_marg, int* residuals, double* cost, ViPhase
     const BuildResult br = BuildProblem(w->graph, cfg, w->calib, bo, &problem);
     *residuals = br.reprojection_residuals;
     lap(&ph->build);
-    ceres::Solver::Options so;
-    FillSolverOptions(cfg.solver, false, &so);
-    ceres::Solver::Summary sum;
-    SolveCeres(so, &problem, &sum);  // as the Estimator solves its window
-    *cost = sum.final_cost;
-    lap(&ph->solve);
-    ph->preprocess = sum.preprocessor_time_in_seconds;
-    ph->residuals = sum.residual_evaluation_time_in_seconds;
-    ph->jacobians = sum.jacobian_evaluation_time_in_seconds;
-    ph->linear = sum.linear_solver_time_in_seconds;
+    if (window_solver == "schur") {
+      *cost = SolveWindow(cfg.solver, br.landmarks > 0, &problem).final_cost;  // as the Estimator solves its window
+      lap(&ph->solve);
+    } else {
+      ceres::Solver::Options so;
+      FillSolverOptions(cfg.solver, false, &so);
+      ceres::Solver::Summary sum;
+      SolveCeres(so, &problem, &sum);
+      *cost = sum.final_cost;
+      lap(&ph->solve);
+      ph->preprocess = sum.preprocessor_time_in_seconds;
+      ph->residuals = sum.residual_evaluation_time_in_seconds;
+      ph->jacobians = sum.jacobian_evaluation_time_in_seconds;
+      ph->linear = sum.linear_solver_time_in_seconds;
+    }
     if (with_marg) {
       GraphKeyframe* old = w->graph.keyframes[bo.first].get();
       std::vector<double*> blocks = {old->pose.data(), old->vel.data(), old->bias.data()};
@@ -504,6 +511,7 @@ double MedianMs(std::vector<double> v) {
 
 void BM_W4_ViWindow(benchmark::State& state) {
   const bool with_marg = state.range(0) != 0;
+  const std::string solver = state.range(1) == 0 ? "schur" : "ceres";
   int residuals = 0;
   double cost = 0.0;
   unsigned seed = 1;
@@ -516,7 +524,7 @@ void BM_W4_ViWindow(benchmark::State& state) {
     state.ResumeTiming();
     const auto t0 = Clock::now();
     ViPhases ph;
-    ViUpdate(&w, with_marg, &residuals, &cost, &ph);
+    ViUpdate(&w, with_marg, solver, &residuals, &cost, &ph);
     times.push_back(Sec(t0, Clock::now()));
     phases.push_back(ph);
   }
@@ -541,10 +549,14 @@ void BM_W4_ViWindow(benchmark::State& state) {
   state.counters["marg_ms"] = median_of(&ViPhases::marg);
   state.counters["teardown_ms"] = median_of(&ViPhases::teardown);
 }
+// ceres 0: SchurSolver (the Estimator's default, solver.window_solver
+// "schur"), 1: ceres::Solve.
 BENCHMARK(BM_W4_ViWindow)
-    ->ArgName("with_marginalization")
-    ->Arg(0)
-    ->Arg(1)
+    ->ArgNames({"with_marginalization", "ceres"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({0, 1})
+    ->Args({1, 1})
     ->Iterations(20)
     ->Repetitions(5)
     ->Unit(benchmark::kMillisecond)

@@ -103,6 +103,7 @@ TEST(Config, EachValidationErrorNamesFieldValueAndConstraint) {
       {R"({"solver": {"linear_solver": "CHOLMOD"}})", "solver.linear_solver = CHOLMOD; must be one of"},
       {R"({"solver": {"batch_linear_solver": "X"}})", "solver.batch_linear_solver = X; must be one of"},
       {R"({"solver": {"trust_region": "LBFGS"}})", "solver.trust_region = LBFGS; must be LEVENBERG_MARQUARDT or DOGLEG"},
+      {R"({"solver": {"window_solver": "gtsam"}})", "solver.window_solver = gtsam; must be schur or ceres"},
       {R"({"solver": {"max_iterations": 0}})", "solver.max_iterations = 0; must be >= 1"},
       {R"({"solver": {"max_time_s": 0}})", "solver.max_time_s = 0; must be > 0"},
       {R"({"solver": {"num_threads": 0}})", "solver.num_threads = 0; must be >= 1"},

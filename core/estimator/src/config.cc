@@ -25,7 +25,7 @@ bool IsValidModeName(const std::string& mode) { return OneOf(mode, {"imu", "rgbd
 #define AVSLAM_SOLVER_FIELDS(X)                                                                          \
   X(linear_solver) X(trust_region) X(max_iterations) X(max_time_s) X(num_threads) X(function_tolerance) \
       X(gradient_tolerance) X(parameter_tolerance) X(initial_trust_region_radius) X(batch_linear_solver) \
-          X(batch_max_iterations)
+          X(batch_max_iterations) X(window_solver)
 #define AVSLAM_WINDOW_FIELDS(X)                                                                          \
   X(size) X(keyframe_parallax_px) X(keyframe_min_interval_s) X(keyframe_max_interval_s)                  \
       X(keyframe_min_tracked) X(max_landmarks) X(min_observations) X(min_landmark_depth_m)               \
@@ -139,6 +139,7 @@ Status SolverConfig::Validate(const std::string& prefix) const {
             "ITERATIVE_SCHUR");
   v.Require(OneOf(trust_region, {"LEVENBERG_MARQUARDT", "DOGLEG"}), "trust_region", trust_region,
             "must be LEVENBERG_MARQUARDT or DOGLEG");
+  v.Require(OneOf(window_solver, {"schur", "ceres"}), "window_solver", window_solver, "must be schur or ceres");
   v.Ge("max_iterations", max_iterations, 1);
   v.Gt("max_time_s", max_time_s, 0.0);
   v.Ge("num_threads", num_threads, 1);

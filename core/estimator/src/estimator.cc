@@ -1270,14 +1270,7 @@ class EstimatorImpl {
       last_build_.reprojection_residuals = static_cast<int>(kept.size());
       last_build_.reprojections = std::move(kept);
     }
-    ceres::Solver::Options so;
-    FillSolverOptions(cfg_.solver, false, &so);
-    if (so.linear_solver_type == ceres::DENSE_SCHUR || so.linear_solver_type == ceres::SPARSE_SCHUR ||
-        so.linear_solver_type == ceres::ITERATIVE_SCHUR) {
-      if (last_build_.landmarks == 0) so.linear_solver_type = ceres::DENSE_QR;
-    }
-    ceres::Solver::Summary summary;
-    SolveCeres(so, &problem, &summary);
+    SolveWindow(cfg_.solver, last_build_.landmarks > 0, &problem);
     ++stats_.solves;
     // Chi-square gate.
     std::vector<std::pair<std::uint64_t, long>> drop;

@@ -7,6 +7,8 @@
 #include "avslam/core/error.h"
 #include "avslam/core/lie.h"
 #include "avslam/core/manifold.h"
+#include "avslam/core/openmp_scope.h"
+#include "avslam/estimator/schur_solver.h"
 #include "avslam/factors/imu_factor.h"
 #include "avslam/factors/marginalization_prior_factor.h"
 #include "factor_adapters.h"
@@ -79,6 +81,50 @@ void FillSolverOptions(const SolverConfig& c, bool batch, ceres::Solver::Options
   o->sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   o->logging_type = ceres::SILENT;
   o->minimizer_progress_to_stdout = false;
+}
+
+WindowSolveResult SolveWindow(const SolverConfig& c, bool has_landmarks, ceres::Problem* problem) {
+  WindowSolveResult out;
+  ceres::Solver::Options so;
+  FillSolverOptions(c, false, &so);
+  const bool schur_type = so.linear_solver_type == ceres::DENSE_SCHUR ||
+                          so.linear_solver_type == ceres::SPARSE_SCHUR ||
+                          so.linear_solver_type == ceres::ITERATIVE_SCHUR;
+  if (schur_type && !has_landmarks) so.linear_solver_type = ceres::DENSE_QR;
+  if (has_landmarks && c.window_solver == "schur" && so.linear_solver_type == ceres::DENSE_SCHUR &&
+      so.trust_region_strategy_type == ceres::LEVENBERG_MARQUARDT) {
+    SchurSolver s;
+    const ceres::Problem& p = *problem;
+    if (s.FromProblem(p, [&p](const double* x) { return p.ParameterBlockSize(x) == 1 && !p.GetManifold(x); })) {
+      SchurSolverOptions o;
+      o.max_iterations = so.max_num_iterations;
+      o.max_time_s = so.max_solver_time_in_seconds;
+      o.function_tolerance = so.function_tolerance;
+      o.gradient_tolerance = so.gradient_tolerance;
+      o.parameter_tolerance = so.parameter_tolerance;
+      o.initial_trust_region_radius = so.initial_trust_region_radius;
+      o.max_trust_region_radius = so.max_trust_region_radius;
+      o.min_trust_region_radius = so.min_trust_region_radius;
+      o.min_relative_decrease = so.min_relative_decrease;
+      o.min_lm_diagonal = so.min_lm_diagonal;
+      o.max_lm_diagonal = so.max_lm_diagonal;
+      o.max_consecutive_invalid_steps = so.max_num_consecutive_invalid_steps;
+      const SchurSolverSummary sum = s.Solve(o);
+      out.schur = true;
+      out.usable = sum.usable;
+      out.iterations = sum.iterations;
+      out.initial_cost = sum.initial_cost;
+      out.final_cost = sum.final_cost;
+      return out;
+    }
+  }
+  ceres::Solver::Summary sum;
+  SolveCeres(so, problem, &sum);
+  out.usable = sum.IsSolutionUsable();
+  out.iterations = static_cast<int>(sum.iterations.size()) - 1;
+  out.initial_cost = sum.initial_cost;
+  out.final_cost = sum.final_cost;
+  return out;
 }
 
 std::shared_ptr<LinearizedPrior> MakeStatePrior(GraphKeyframe* kf, const StatePrior& prior, bool with_vel_bias) {

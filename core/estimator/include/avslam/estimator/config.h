@@ -35,6 +35,10 @@ struct SolverConfig {
   /// Batch smoother: linear solver and iteration limit.
   std::string batch_linear_solver = "SPARSE_SCHUR";
   int batch_max_iterations = 50;
+  /// Window solves with DENSE_SCHUR and LEVENBERG_MARQUARDT: "schur" runs
+  /// SchurSolver (Ceres' LM steps and DENSE_SCHUR algebra without Ceres'
+  /// per-solve set-up; docs/estimator.md), "ceres" runs ceres::Solve.
+  std::string window_solver = "schur";
 
   Status Validate(const std::string& prefix = "solver") const;
 };

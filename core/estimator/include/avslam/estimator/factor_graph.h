@@ -160,6 +160,23 @@ const ceres::Manifold* PoseManifoldInstance();
 /// Ceres options from the config (window or batch flavour).
 void FillSolverOptions(const SolverConfig& config, bool batch, ceres::Solver::Options* options);
 
+/// What SolveWindow did.
+struct WindowSolveResult {
+  bool schur = false;   ///< SchurSolver ran (else ceres::Solve)
+  bool usable = false;  ///< the values are usable (Ceres' IsSolutionUsable)
+  int iterations = 0;
+  double initial_cost = 0.0, final_cost = 0.0;
+};
+
+/// Solves a window problem as the estimator does. With solver.window_solver
+/// "schur", linear_solver DENSE_SCHUR and trust_region LEVENBERG_MARQUARDT,
+/// SchurSolver runs with the size-1 blocks without a manifold (the landmark
+/// inverse depths) eliminated; otherwise, or if the problem does not fit it,
+/// ceres::Solve with FillSolverOptions. A window without landmarks
+/// (`has_landmarks` false) solves with Ceres' DENSE_QR instead of a Schur
+/// solver.
+WindowSolveResult SolveWindow(const SolverConfig& config, bool has_landmarks, ceres::Problem* problem);
+
 /// A prior factor as a LinearizedPrior on (pose, vel, bias) with diagonal
 /// sqrt information (used for StatePrior and position priors).
 std::shared_ptr<LinearizedPrior> MakeStatePrior(GraphKeyframe* kf, const StatePrior& prior, bool with_vel_bias);

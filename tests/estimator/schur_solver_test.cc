@@ -1,0 +1,217 @@
+// SchurSolver against ceres::Solve (DENSE_SCHUR, Levenberg-Marquardt) on the
+// same problems: a visual-inertial window of the estimator's factor graph
+// (IMU, reprojection with a robust loss, depth priors, non-holonomic factors,
+// a state prior) step by step, landmarks that a residual shares (kept
+// dense), bounds (left to Ceres), and a cost that cannot be evaluated past a
+// point (the step is rejected, as in Ceres).
+#include "avslam/estimator/schur_solver.h"
+
+#include <ceres/ceres.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "avslam/estimator/factor_graph.h"
+#include "support/vi_window.h"
+
+namespace avslam {
+namespace {
+
+using test::MakeWindow;
+using test::Window;
+
+// The window with every state and landmark moved off its value (the same
+// way for the same seed).
+void Perturb(Window* w, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (size_t i = 1; i < w->graph.keyframes.size(); ++i) {
+    GraphKeyframe* k = w->graph.keyframes[i].get();
+    for (int j = 4; j < 7; ++j) k->pose[j] += 0.2 * n01(rng);
+    for (int j = 0; j < 3; ++j) k->pose[j] += 0.01 * n01(rng);
+    const double n = std::sqrt(k->pose[0] * k->pose[0] + k->pose[1] * k->pose[1] + k->pose[2] * k->pose[2] +
+                               k->pose[3] * k->pose[3]);
+    for (int j = 0; j < 4; ++j) k->pose[j] /= n;
+    for (int j = 0; j < 3; ++j) k->vel[j] += 0.1 * n01(rng);
+  }
+  for (auto& [key, lm] : w->graph.landmarks) lm->inv_depth *= 1.0 + 0.1 * n01(rng);
+}
+
+// Every value of the window, in a fixed order.
+std::vector<double> Values(const Window& w) {
+  std::vector<double> v;
+  for (const auto& k : w.graph.keyframes) {
+    v.insert(v.end(), k->pose.begin(), k->pose.end());
+    v.insert(v.end(), k->vel.begin(), k->vel.end());
+    v.insert(v.end(), k->bias.begin(), k->bias.end());
+  }
+  for (const auto& [key, lm] : w.graph.landmarks) v.push_back(lm->inv_depth);
+  return v;
+}
+
+struct Solved {
+  WindowSolveResult result;
+  std::vector<double> values;
+};
+
+Solved SolveWith(const std::string& solver, int max_iterations) {
+  Window w;
+  MakeWindow(&w);
+  Perturb(&w, 7);
+  w.config.solver.window_solver = solver;
+  w.config.solver.max_iterations = max_iterations;
+  w.config.solver.max_time_s = 100.0;
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  BuildOptions bo;
+  const BuildResult br = BuildProblem(w.graph, w.config, w.calib, bo, &problem);
+  EXPECT_GT(br.reprojection_residuals, 100);
+  EXPECT_GT(br.imu_factors, 0);
+  EXPECT_GT(br.depth_residuals, 0);
+  Solved s;
+  s.result = SolveWindow(w.config.solver, br.landmarks > 0, &problem);
+  s.values = Values(w);
+  return s;
+}
+
+double MaxAbsDiff(const std::vector<double>& a, const std::vector<double>& b) {
+  EXPECT_EQ(a.size(), b.size());
+  double m = 0.0;
+  for (size_t i = 0; i < a.size() && i < b.size(); ++i) m = std::max(m, std::abs(a[i] - b[i]));
+  return m;
+}
+
+TEST(SchurSolver, SameIteratesAsCeresOnAViWindow) {
+  for (const int it : {1, 2, 3, 8, 100}) {
+    const Solved ours = SolveWith("schur", it), ceres = SolveWith("ceres", it);
+    ASSERT_TRUE(ours.result.schur);
+    ASSERT_FALSE(ceres.result.schur);
+    EXPECT_TRUE(ours.result.usable);
+    EXPECT_EQ(ours.result.iterations, ceres.result.iterations) << it;
+    EXPECT_NEAR(ours.result.initial_cost, ceres.result.initial_cost, 1e-9 * ceres.result.initial_cost);
+    EXPECT_NEAR(ours.result.final_cost, ceres.result.final_cost, 1e-8 * ceres.result.final_cost) << it;
+    EXPECT_LT(ours.result.final_cost, 0.5 * ours.result.initial_cost) << it;  // the solve did work
+    EXPECT_LT(MaxAbsDiff(ours.values, ceres.values), 1e-7) << it;
+    std::cout << it << " iterations (" << ours.result.iterations << " taken): cost " << ours.result.initial_cost
+              << " -> " << ours.result.final_cost << " (Ceres " << ceres.result.final_cost << "), max |dx| "
+              << MaxAbsDiff(ours.values, ceres.values) << "\n";
+  }
+}
+
+// r = (x - 10) for x <= limit; past it the cost cannot be evaluated.
+struct Walled final : ceres::SizedCostFunction<1, 1> {
+  double limit;
+  explicit Walled(double l) : limit(l) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    if (p[0][0] > limit) return false;
+    r[0] = p[0][0] - 10.0;
+    if (J && J[0]) J[0][0] = 1.0;
+    return true;
+  }
+};
+
+// A scalar pair tied to one point-like block: the second residual touches
+// two size-1 blocks, so both stay dense.
+struct Difference final : ceres::SizedCostFunction<1, 1, 1> {
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    r[0] = 3.0 * (p[0][0] - p[1][0]) - 1.0;
+    if (J && J[0]) J[0][0] = 3.0;
+    if (J && J[1]) J[1][0] = -3.0;
+    return true;
+  }
+};
+
+struct Square final : ceres::SizedCostFunction<1, 1> {
+  double target;
+  explicit Square(double t) : target(t) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    r[0] = p[0][0] * p[0][0] - target;
+    if (J && J[0]) J[0][0] = 2.0 * p[0][0];
+    return true;
+  }
+};
+
+ceres::Solver::Options CeresLm(int max_iterations) {
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.max_num_iterations = max_iterations;
+  so.logging_type = ceres::SILENT;
+  return so;
+}
+
+SchurSolverOptions OursLm(int max_iterations) {
+  SchurSolverOptions o;
+  o.max_iterations = max_iterations;
+  return o;
+}
+
+TEST(SchurSolver, FailedCandidateIsRejectedAsInCeres) {
+  double a = 0.0, b = 0.0;
+  ceres::Problem pa, pb;
+  pa.AddResidualBlock(new Walled(4.0), nullptr, &a);
+  pb.AddResidualBlock(new Walled(4.0), nullptr, &b);
+  // Another block so that Ceres' Schur solver has something to eliminate.
+  double ea = 1.0, eb = 1.0;
+  pa.AddResidualBlock(new Square(2.0), nullptr, &ea);
+  pb.AddResidualBlock(new Square(2.0), nullptr, &eb);
+  ceres::Solver::Summary sum;
+  ceres::Solve(CeresLm(50), &pa, &sum);
+  SchurSolver s;
+  ASSERT_TRUE(s.FromProblem(pb, [&eb](const double* x) { return x == &eb; }));
+  EXPECT_EQ(s.NumPointBlocks(), 1);
+  EXPECT_EQ(s.NumDenseColumns(), 1);
+  const SchurSolverSummary ours = s.Solve(OursLm(50));
+  EXPECT_TRUE(ours.usable);
+  EXPECT_GT(sum.num_unsuccessful_steps, 0);  // the wall was hit
+  EXPECT_NEAR(b, a, 1e-9);
+  EXPECT_LE(b, 4.0);
+  EXPECT_GT(b, 3.0);  // it moved up to the wall
+  EXPECT_NEAR(eb, ea, 1e-9);
+  EXPECT_EQ(ours.iterations, static_cast<int>(sum.iterations.size()) - 1);
+  std::cout << "walled: x " << b << " (Ceres " << a << "), " << ours.iterations << " steps, "
+            << ours.iterations - ours.successful << " rejected\n";
+}
+
+TEST(SchurSolver, PointsThatShareAResidualStayDense) {
+  double x[3] = {0.5, 2.0, 0.3}, y[3] = {0.5, 2.0, 0.3};
+  ceres::Problem pa, pb;
+  for (ceres::Problem* p : {&pa, &pb}) {
+    double* v = p == &pa ? x : y;
+    p->AddResidualBlock(new Square(2.0), nullptr, &v[0]);
+    p->AddResidualBlock(new Square(5.0), nullptr, &v[1]);
+    p->AddResidualBlock(new Square(1.0), nullptr, &v[2]);
+    p->AddResidualBlock(new Difference, nullptr, &v[0], &v[1]);  // ties the first two
+  }
+  SchurSolver s;
+  ASSERT_TRUE(s.FromProblem(pb, [](const double*) { return true; }));
+  EXPECT_EQ(s.NumPointBlocks(), 1);   // only the third
+  EXPECT_EQ(s.NumDenseColumns(), 2);  // the tied pair
+  const SchurSolverSummary ours = s.Solve(OursLm(50));
+  ceres::Solver::Summary sum;
+  ceres::Solve(CeresLm(50), &pa, &sum);
+  EXPECT_TRUE(ours.usable);
+  EXPECT_NEAR(ours.final_cost, sum.final_cost, 1e-9 * sum.final_cost + 1e-15);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(y[i], x[i], 1e-8) << i;
+}
+
+TEST(SchurSolver, BoundsAreLeftToCeres) {
+  double x = 1.0;
+  ceres::Problem p;
+  p.AddResidualBlock(new Square(2.0), nullptr, &x);
+  p.SetParameterLowerBound(&x, 0, 0.5);
+  SchurSolver s;
+  EXPECT_FALSE(s.FromProblem(p, [](const double*) { return true; }));
+  EXPECT_EQ(s.NumResidualBlocks(), 0);
+  // SolveWindow then runs ceres::Solve.
+  SolverConfig c;
+  const WindowSolveResult r = SolveWindow(c, true, &p);
+  EXPECT_FALSE(r.schur);
+  EXPECT_NEAR(x, std::sqrt(2.0), 1e-6);
+}
+
+}  // namespace
+}  // namespace avslam
