@@ -92,6 +92,13 @@ void Marginalizer::AddFromProblem(const ceres::Problem& problem, const std::vect
   }
 }
 
+double RobustRho(const ceres::LossFunction* loss, double sq) {
+  if (!loss) return sq;
+  double rho[3];
+  loss->Evaluate(sq, rho);
+  return rho[0];
+}
+
 void ApplyRobustLoss(const ceres::LossFunction* loss, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J) {
   if (!loss) return;
   const double sq = r.squaredNorm();

@@ -111,13 +111,6 @@ struct Workspace {
   std::vector<double> saved;                // parameter values before a step
 };
 
-double Rho(const ceres::LossFunction* loss, double sq) {
-  if (!loss) return sq;
-  double rho[3];
-  loss->Evaluate(sq, rho);
-  return rho[0];
-}
-
 }  // namespace
 
 bool ChainSolver::Cost(double* cost) const {
@@ -129,7 +122,7 @@ bool ChainSolver::Cost(double* cost) const {
     for (int b : res.blocks) params.push_back(blocks_[b].x);
     r.resize(res.cost->num_residuals());
     if (!res.cost->Evaluate(params.data(), r.data(), nullptr) || !r.allFinite()) return false;
-    total += 0.5 * Rho(res.loss, r.squaredNorm());
+    total += 0.5 * RobustRho(res.loss, r.squaredNorm());
   }
   *cost = total;
   return true;

@@ -20,13 +20,6 @@ using MapCM = Eigen::Map<const Eigen::MatrixXd>;
 using MapV = Eigen::Map<Eigen::VectorXd>;
 using MapCV = Eigen::Map<const Eigen::VectorXd>;
 
-double Rho(const ceres::LossFunction* loss, double sq) {
-  if (!loss) return sq;
-  double rho[3];
-  loss->Evaluate(sq, rho);
-  return rho[0];
-}
-
 }  // namespace
 
 void SchurSolver::Clear() {
@@ -166,7 +159,7 @@ bool SchurSolver::CostWith(double* cost, std::vector<const double*>* params, std
     double sq = 0.0;
     for (int i = 0; i < res.rows; ++i) sq += r[i] * r[i];
     if (!std::isfinite(sq)) return false;
-    total += 0.5 * Rho(res.loss, sq);
+    total += 0.5 * RobustRho(res.loss, sq);
   }
   *cost = total;
   return true;

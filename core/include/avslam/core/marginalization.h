@@ -142,6 +142,9 @@ class Marginalizer {
 /// rho(|r|^2)/2 matches to second order. No-op for a null loss.
 void ApplyRobustLoss(const ceres::LossFunction* loss, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J);
 
+/// rho(sq) of a loss (sq itself for a null loss): twice a residual's cost.
+double RobustRho(const ceres::LossFunction* loss, double sq);
+
 /// Pseudo-inverse of a symmetric positive semi-definite matrix by
 /// eigen-decomposition, dropping eigenvalues below rel_threshold * max.
 Eigen::MatrixXd PseudoInverseSymmetric(const Eigen::MatrixXd& A, double rel_threshold);
