@@ -305,29 +305,7 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
         }
       }
       if (!rv.allFinite() || !J.allFinite()) return false;
-      if (r.loss) {
-        // Ceres' robust-loss correction (ApplyRobustLoss), without temporaries.
-        const double sq = rv.squaredNorm();
-        double rho[3];
-        r.loss->Evaluate(sq, rho);
-        const double sqrt_rho1 = std::sqrt(std::max(rho[1], 0.0));
-        double scaling = sqrt_rho1, alpha_sq = 0.0;
-        if (sq > 0.0 && rho[2] > 0.0) {
-          const double alpha = 1.0 - std::sqrt(1.0 + 2.0 * sq * rho[2] / rho[1]);
-          scaling = sqrt_rho1 / (1.0 - alpha);
-          alpha_sq = alpha / sq;
-        }
-        if (alpha_sq != 0.0) {
-          for (int c = 0; c < n; ++c) {
-            double* jc = Jd + static_cast<size_t>(c) * nr;
-            const double f = alpha_sq * Dot(rp, jc, nr);
-            for (int i = 0; i < nr; ++i) jc[i] = sqrt_rho1 * (jc[i] - f * rp[i]);
-          }
-        } else {
-          J *= sqrt_rho1;
-        }
-        rv *= scaling;
-      }
+      ApplyRobustLoss(r.loss, rv, J);  // no-op without a loss
       auto col = [&](int c) { return Jd + static_cast<size_t>(c) * nr; };
       using Stride = Eigen::OuterStride<>;
       if (nr == 2) {

@@ -36,8 +36,8 @@ struct SolverConfig {
   std::string batch_linear_solver = "SPARSE_SCHUR";
   int batch_max_iterations = 50;
   /// Window solves with DENSE_SCHUR and LEVENBERG_MARQUARDT: "schur" runs
-  /// SchurSolver (Ceres' LM steps and DENSE_SCHUR algebra without Ceres'
-  /// per-solve set-up; docs/estimator.md), "ceres" runs ceres::Solve.
+  /// SchurSolver (Ceres' LM steps and DENSE_SCHUR algebra with kernels for
+  /// the window's shapes; docs/estimator.md), "ceres" runs ceres::Solve.
   std::string window_solver = "schur";
 
   Status Validate(const std::string& prefix = "solver") const;

@@ -13,9 +13,11 @@
 ///   dp = H_pp^-1 (-g_p - W^T dc),
 /// and the reduced system (about 150 unknowns for a 10-keyframe window) is
 /// solved by dense Cholesky. That is the algebra of Ceres' DENSE_SCHUR; what
-/// it saves is Ceres' per-solve set-up (program reordering, elimination
-/// ordering, evaluator and block-sparse structures), which for a window of a
-/// few hundred residuals costs as much as the iterations themselves.
+/// it saves is mostly in that algebra: Ceres 2.1 runs this window through its
+/// generic SchurEliminator<-1,-1,-1> (3.1-3.4 ms of a 6.2 ms W4 solve, against
+/// 0.3-0.5 ms of preprocessing), where the reprojection rows here use
+/// fixed-size 2x6 kernels, larger residuals one product each, and a
+/// per-thread workspace (docs/estimator.md).
 ///
 /// The minimiser is Ceres' Levenberg-Marquardt trust region, step for step
 /// (Ceres 2.1 documentation, "Solving Non-linear Least Squares":
