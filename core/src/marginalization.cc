@@ -58,7 +58,7 @@ void Marginalizer::AddResidualBlock(const ceres::CostFunction* cost, const ceres
     BlockInfo& b = info_[blocks[i]];
     if (is_new || !b.declared) b.ambient = cost->parameter_block_sizes()[i];
     AVSLAM_CHECK(b.ambient == cost->parameter_block_sizes()[i]) << "block size mismatch";
-    if (std::find(order_.begin(), order_.end(), blocks[i]) == order_.end()) order_.push_back(blocks[i]);
+    if (ordered_.insert(blocks[i]).second) order_.push_back(blocks[i]);
   }
   residuals_.push_back({cost, loss, blocks});
 }
@@ -66,29 +66,34 @@ void Marginalizer::AddResidualBlock(const ceres::CostFunction* cost, const ceres
 void Marginalizer::MarkMarginalized(double* block) { marginalized_.insert(block); }
 
 void Marginalizer::AddFromProblem(const ceres::Problem& problem, const std::vector<double*>& marginalize) {
-  std::set<ceres::ResidualBlockId> seen;
+  std::set<const double*> marg;
   for (double* m : marginalize) {
     if (!problem.HasParameterBlock(m)) continue;
     MarkMarginalized(m);
-    std::vector<ceres::ResidualBlockId> ids;
-    problem.GetResidualBlocksForParameterBlock(m, &ids);
-    for (ceres::ResidualBlockId id : ids) {
-      if (!seen.insert(id).second) continue;
-      std::vector<double*> blocks;
-      problem.GetParameterBlocksForResidualBlock(id, &blocks);
-      for (double* b : blocks) {
-        if (info_.count(b) == 0) {
-          BlockInfo bi;
-          bi.manifold = problem.GetManifold(b);
-          bi.ambient = problem.ParameterBlockSize(b);
-          bi.declared = true;
-          bi.constant = problem.IsParameterBlockConstant(b);
-          info_[b] = bi;
-        }
+    marg.insert(m);
+  }
+  if (marg.empty()) return;
+  // One pass over the residual blocks, in the problem's order: without
+  // Problem::Options::enable_fast_removal, GetResidualBlocksForParameterBlock
+  // scans every residual block on each call (Ceres 2.1, problem.h), which
+  // for a window's ~200 marginalised blocks was most of the marginalisation.
+  std::vector<ceres::ResidualBlockId> ids;
+  problem.GetResidualBlocks(&ids);
+  std::vector<double*> blocks;
+  for (ceres::ResidualBlockId id : ids) {
+    problem.GetParameterBlocksForResidualBlock(id, &blocks);
+    if (std::none_of(blocks.begin(), blocks.end(), [&marg](const double* b) { return marg.count(b) > 0; })) continue;
+    for (double* b : blocks) {
+      if (info_.count(b) == 0) {
+        BlockInfo bi;
+        bi.manifold = problem.GetManifold(b);
+        bi.ambient = problem.ParameterBlockSize(b);
+        bi.declared = true;
+        bi.constant = problem.IsParameterBlockConstant(b);
+        info_[b] = bi;
       }
-      AddResidualBlock(problem.GetCostFunctionForResidualBlock(id), problem.GetLossFunctionForResidualBlock(id),
-                       blocks);
     }
+    AddResidualBlock(problem.GetCostFunctionForResidualBlock(id), problem.GetLossFunctionForResidualBlock(id), blocks);
   }
 }
 
@@ -149,21 +154,39 @@ bool Marginalizer::Marginalize(LinearizedPrior* prior, std::string* error) const
     if (i < n_marg_blocks) m = n;
   }
   skipped_ = 0;
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  // H lives in a per-thread buffer: at a window's size (n ~ 130, 135 KB) a
+  // fresh matrix per marginalisation comes from mmap and is page-faulted in
+  // on every call.
+  thread_local std::vector<double> h_buffer;
+  if (h_buffer.size() < static_cast<size_t>(n) * n) h_buffer.resize(static_cast<size_t>(n) * n);
+  Eigen::Map<Eigen::MatrixXd> H(h_buffer.data(), n, n);
+  H.setZero();
   Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
 
+  // Buffers reused across residual blocks (a window marginalises a few
+  // hundred).
+  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  std::vector<double> amb;
+  std::vector<double*> jac_ptrs;
+  std::vector<int> col_off, col_t;
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J, Hl;
+  RowMatrix P;
   for (const Residual& res : residuals_) {
     const int nr = res.cost->num_residuals();
     const auto& sizes = res.cost->parameter_block_sizes();
-    std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> Ja(sizes.size());
-    std::vector<double*> jac_ptrs(sizes.size());
+    size_t total = 0;
+    for (int sz : sizes) total += static_cast<size_t>(nr) * sz;
+    if (amb.size() < total) amb.resize(total);
+    jac_ptrs.resize(sizes.size());
+    total = 0;
     for (size_t k = 0; k < sizes.size(); ++k) {
-      Ja[k].resize(nr, sizes[k]);
-      jac_ptrs[k] = Ja[k].data();
+      jac_ptrs[k] = amb.data() + total;
+      total += static_cast<size_t>(nr) * sizes[k];
     }
-    Eigen::VectorXd r(nr);
-    std::vector<const double*> params(res.blocks.begin(), res.blocks.end());
-    if (!res.cost->Evaluate(params.data(), r.data(), jac_ptrs.data()) || !r.allFinite()) {
+    r.resize(nr);
+    if (!res.cost->Evaluate(res.blocks.data(), r.data(), jac_ptrs.data()) ||
+        !r.allFinite()) {
       if (options_.skip_failed_residuals) {
         ++skipped_;
         continue;
@@ -171,22 +194,29 @@ bool Marginalizer::Marginalize(LinearizedPrior* prior, std::string* error) const
       return fail("a residual block failed to evaluate or is not finite");
     }
     // Stack the tangent Jacobian [nr x n_local].
+    col_off.clear();
+    col_t.clear();
     int n_local = 0;
-    for (double* b : res.blocks) n_local += tsize[b];
-    Eigen::MatrixXd J(nr, n_local);
+    for (double* b : res.blocks) {
+      col_off.push_back(offset[b]);
+      col_t.push_back(tsize[b]);
+      n_local += col_t.back();
+    }
+    J.resize(nr, n_local);
     int c = 0;
     for (size_t k = 0; k < sizes.size(); ++k) {
       double* b = res.blocks[k];
       const BlockInfo& bi = info_.at(b);
-      const int t = tsize[b];
+      const int t = col_t[k];
+      const Eigen::Map<const RowMatrix> Ja(jac_ptrs[k], nr, sizes[k]);
       if (bi.constant) {
         J.middleCols(c, t).setZero();
       } else if (bi.manifold) {
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> P(bi.ambient, t);
+        P.resize(bi.ambient, t);
         if (!bi.manifold->PlusJacobian(b, P.data())) return fail("PlusJacobian failed");
-        J.middleCols(c, t) = Ja[k] * P;
+        J.middleCols(c, t).noalias() = Ja * P;
       } else {
-        J.middleCols(c, t) = Ja[k];
+        J.middleCols(c, t) = Ja;
       }
       c += t;
     }
@@ -198,16 +228,19 @@ bool Marginalizer::Marginalize(LinearizedPrior* prior, std::string* error) const
       return fail("a residual block produced a non-finite Jacobian");
     }
     ApplyRobustLoss(res.loss, r, J);
-    // Scatter.
+    // One product for the local block, then scattered (short residuals, such
+    // as reprojections, by the coefficient-based product: no GEMM set-up).
+    if (nr <= 8)
+      Hl.noalias() = J.transpose().lazyProduct(J);
+    else
+      Hl.noalias() = J.transpose() * J;
     int ci = 0;
     for (size_t a = 0; a < res.blocks.size(); ++a) {
-      const int ta = tsize[res.blocks[a]];
-      const int oa = offset[res.blocks[a]];
+      const int ta = col_t[a], oa = col_off[a];
       int cj = 0;
       for (size_t bb = 0; bb < res.blocks.size(); ++bb) {
-        const int tb = tsize[res.blocks[bb]];
-        const int ob = offset[res.blocks[bb]];
-        H.block(oa, ob, ta, tb).noalias() += J.middleCols(ci, ta).transpose() * J.middleCols(cj, tb);
+        const int tb = col_t[bb];
+        H.block(oa, col_off[bb], ta, tb) += Hl.block(ci, cj, ta, tb);
         cj += tb;
       }
       g.segment(oa, ta).noalias() += J.middleCols(ci, ta).transpose() * r;
@@ -223,14 +256,15 @@ bool Marginalizer::Marginalize(LinearizedPrior* prior, std::string* error) const
   // precision of the scaled (order-one) entries.
   Eigen::VectorXd d(n);
   for (int i = 0; i < n; ++i) d[i] = H(i, i) > 0.0 ? 1.0 / std::sqrt(H(i, i)) : 1.0;
-  const Eigen::MatrixXd Hsc = d.asDiagonal() * H * d.asDiagonal();
+  H = d.asDiagonal() * H * d.asDiagonal();  // coefficient-wise: in place
+  const auto& Hsc = H;
   const Eigen::VectorXd gsc = d.asDiagonal() * g;
   // H_mm^+: a Cholesky factorisation when H_mm is well conditioned (the
   // usual case: the marginalised keyframe is anchored by its IMU factor and
   // priors), the eigen-decomposition pseudo-inverse otherwise. The test is
   // on the scaled matrix (unit diagonal): smallest pivot ratio above
   // sqrt(eigen_threshold) keeps the two answers identical to rounding.
-  const Eigen::MatrixXd Hkm = Hsc.bottomLeftCorner(k, m);
+  const auto Hkm = Hsc.bottomLeftCorner(k, m);
   Eigen::MatrixXd Hs_sc;
   Eigen::VectorXd gs_sc;
   Eigen::LLT<Eigen::MatrixXd> llt(Hsc.topLeftCorner(m, m));
@@ -276,6 +310,23 @@ bool Marginalizer::Marginalize(LinearizedPrior* prior, std::string* error) const
     prior->sqrt_information.resize(0, 0);
     prior->residual0.resize(0);
     return true;
+  }
+  // The square root of the (scaled) prior. When it is well conditioned, by
+  // Cholesky, Hs_sc = L L^T: sqrt_information = L^T D^-1 and residual0 =
+  // L^-1 gs_sc, so that J^T J = Hs and J^T r0 = gs, the same quadratic as the
+  // eigen form below (which it replaces at the same test as H_mm's above:
+  // no eigenvalue is then below the threshold). Otherwise the eigen
+  // decomposition, keeping the eigenvalues above the threshold.
+  Eigen::LLT<Eigen::MatrixXd> llt_s(Hs_sc);
+  bool chol = llt_s.info() == Eigen::Success;
+  if (chol) {
+    const Eigen::VectorXd piv = llt_s.matrixLLT().diagonal();
+    chol = piv.minCoeff() > std::sqrt(std::sqrt(options_.eigen_threshold)) * piv.maxCoeff();
+  }
+  if (chol) {
+    prior->sqrt_information = Eigen::MatrixXd(llt_s.matrixU()) * dk_inv.asDiagonal();
+    prior->residual0 = llt_s.matrixL().solve(gs_sc);
+    if (prior->sqrt_information.allFinite() && prior->residual0.allFinite()) return true;
   }
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hs_sc);
   const Eigen::VectorXd& s = es.eigenvalues();

@@ -1,6 +1,7 @@
 #include "avslam/factors/marginalization_prior_factor.h"
 
 #include <Eigen/Core>
+#include <typeinfo>
 
 #include "avslam/core/error.h"
 
@@ -15,6 +16,23 @@ MarginalizationPriorFactor::MarginalizationPriorFactor(std::shared_ptr<const Lin
 
 bool MarginalizationPriorFactor::Evaluate(double const* const* parameters, double* residuals,
                                           double** jacobians) const {
+  return Compute(parameters, residuals, jacobians, false);
+}
+
+bool MarginalizationPriorFactor::EvaluateTangent(double const* const* parameters, double* residuals,
+                                                 double** jacobians) const {
+  return Compute(parameters, residuals, jacobians, true);
+}
+
+bool MarginalizationPriorFactor::TangentSpaceOf(int block, const ceres::Manifold* manifold) const {
+  if (block < 0 || block >= static_cast<int>(prior_->manifolds.size())) return false;
+  const ceres::Manifold* own = prior_->manifolds[block];
+  if (!own || !manifold) return own == manifold;
+  return own == manifold || typeid(*own) == typeid(*manifold);
+}
+
+bool MarginalizationPriorFactor::Compute(double const* const* parameters, double* residuals, double** jacobians,
+                                         bool tangent) const {
   const LinearizedPrior& p = *prior_;
   const int n = p.TangentDim();
   Eigen::VectorXd dx(n);
@@ -37,8 +55,9 @@ bool MarginalizationPriorFactor::Evaluate(double const* const* parameters, doubl
     const int t = p.tangent_sizes[i];
     const int a = p.ambient_sizes[i];
     if (jacobians[i]) {
-      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(jacobians[i], p.Rank(), a);
-      if (p.manifolds[i]) {
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(jacobians[i], p.Rank(),
+                                                                                           tangent ? t : a);
+      if (p.manifolds[i] && !tangent) {
         Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> M(t, a);
         if (!p.manifolds[i]->MinusJacobian(parameters[i], M.data())) return false;
         J = p.sqrt_information.middleCols(off, t) * M;

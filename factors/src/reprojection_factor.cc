@@ -56,6 +56,21 @@ AnalyticReprojectionFactor::AnalyticReprojectionFactor(const Eigen::Vector2d& uv
 
 bool AnalyticReprojectionFactor::Evaluate(double const* const* parameters, double* residuals,
                                           double** jacobians) const {
+  return Compute(parameters, residuals, jacobians, false);
+}
+
+bool AnalyticReprojectionFactor::EvaluateTangent(double const* const* parameters, double* residuals,
+                                                 double** jacobians) const {
+  return Compute(parameters, residuals, jacobians, true);
+}
+
+bool AnalyticReprojectionFactor::TangentSpaceOf(int block, const ceres::Manifold* manifold) const {
+  if (block == 2) return manifold == nullptr;
+  return (block == 0 || block == 1) && dynamic_cast<const PoseManifold*>(manifold) != nullptr;
+}
+
+bool AnalyticReprojectionFactor::Compute(double const* const* parameters, double* residuals, double** jacobians,
+                                         bool tangent) const {
   using Eigen::Matrix3d;
   using Eigen::Vector3d;
   const double rho = parameters[2][0];
@@ -83,16 +98,22 @@ bool AnalyticReprojectionFactor::Evaluate(double const* const* parameters, doubl
     PoseManifold().MinusJacobian(x, M.data());
     return Eigen::Matrix<double, 3, 4>(M.topLeftCorner<3, 4>());
   };
-  if (jacobians[0]) {
-    Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[0]);
-    J.leftCols<4>() = (-AR * R_h * Hat(q_Bh)) * rotation_ambient(q_h);
-    J.rightCols<3>() = rho * AR;
-  }
-  if (jacobians[1]) {
-    Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[1]);
-    J.leftCols<4>() = (A * Hat(q_Bt)) * rotation_ambient(q_t);
-    J.rightCols<3>() = -rho * AR;
-  }
+  // Pose block: rotation columns d r / d theta (lifted to the quaternion for
+  // Ceres), then the translation columns.
+  auto pose_block = [&](double* out, const Eigen::Matrix<double, 2, 3>& d_theta, const Eigen::Quaterniond& qq,
+                        const Eigen::Matrix<double, 2, 3>& d_p) {
+    if (tangent) {
+      Eigen::Map<Eigen::Matrix<double, 2, 6, Eigen::RowMajor>> J(out);
+      J.leftCols<3>() = d_theta;
+      J.rightCols<3>() = d_p;
+    } else {
+      Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(out);
+      J.leftCols<4>() = d_theta * rotation_ambient(qq);
+      J.rightCols<3>() = d_p;
+    }
+  };
+  if (jacobians[0]) pose_block(jacobians[0], -AR * R_h * Hat(q_Bh), q_h, rho * AR);
+  if (jacobians[1]) pose_block(jacobians[1], A * Hat(q_Bt), q_t, -rho * AR);
   if (jacobians[2]) {
     const Eigen::Vector2d d = AR * (R_h * t_B_C_ + p_h - p_t) - A * t_B_C_;
     jacobians[2][0] = d.x();

@@ -438,6 +438,23 @@ TEST(MarginalizationPriorFactor, JacobianIsTheFirstEstimateTangentJacobian) {
   manifold.PlusJacobian(p3, P.data());
   Jt.leftCols(6) = Eigen::Map<Eigen::Matrix<double, 9, 7, Eigen::RowMajor>>(Jp) * P;
   EXPECT_LT((Jt.leftCols(6) - M.leftCols(6)).norm(), 1e-9);
+
+  // The tangent route (TangentCostFunction) gives the column blocks of M
+  // exactly, and the same residual.
+  double Tp[9 * 6], Tv[9 * 3];
+  double* tjac[2] = {Tp, Tv};
+  Eigen::VectorXd rt(9);
+  ASSERT_TRUE(f.EvaluateTangent(params3, rt.data(), tjac));
+  EXPECT_EQ((rt - r).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((Eigen::Map<Eigen::Matrix<double, 9, 6, Eigen::RowMajor>>(Tp) - M.leftCols(6)).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((Eigen::Map<Eigen::Matrix<double, 9, 3, Eigen::RowMajor>>(Tv) - M.rightCols(3)).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_TRUE(f.ConstantTangentJacobians());
+  PoseManifold other_instance;
+  EXPECT_TRUE(f.TangentSpaceOf(0, &other_instance));
+  EXPECT_TRUE(f.TangentSpaceOf(1, nullptr));
+  EXPECT_FALSE(f.TangentSpaceOf(0, nullptr));
+  EXPECT_FALSE(f.TangentSpaceOf(1, &manifold));
+  EXPECT_FALSE(f.TangentSpaceOf(2, nullptr));
 }
 
 }  // namespace

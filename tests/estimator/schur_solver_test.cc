@@ -1,7 +1,7 @@
 // SchurSolver against ceres::Solve (DENSE_SCHUR, Levenberg-Marquardt) on the
 // same problems: a visual-inertial window of the estimator's factor graph
 // (IMU, reprojection with a robust loss, depth priors, non-holonomic factors,
-// a state prior) step by step, landmarks that a residual shares (kept
+// a state prior; then with a marginalisation prior) step by step, landmarks that a residual shares (kept
 // dense), bounds (left to Ceres), and a cost that cannot be evaluated past a
 // point (the step is rejected, as in Ceres).
 #include "avslam/estimator/schur_solver.h"
@@ -14,6 +14,7 @@
 #include <random>
 #include <vector>
 
+#include "avslam/core/marginalization.h"
 #include "avslam/estimator/factor_graph.h"
 #include "support/vi_window.h"
 
@@ -57,17 +58,43 @@ struct Solved {
   std::vector<double> values;
 };
 
-Solved SolveWith(const std::string& solver, int max_iterations) {
+// Marginalises the window's first keyframe and the landmarks it hosts (as
+// the estimator's window does when it slides): the rest is then solved from
+// bo->first = 1 with the prior.
+void MarginalizeFirst(Window* w, BuildOptions* bo) {
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  BuildProblem(w->graph, w->config, w->calib, BuildOptions(), &problem);
+  GraphKeyframe* k0 = w->graph.keyframes[0].get();
+  std::vector<double*> blocks = {k0->pose.data(), k0->vel.data(), k0->bias.data()};
+  for (auto& [key, lm] : w->graph.landmarks)
+    if (lm->host_id == k0->id && problem.HasParameterBlock(&lm->inv_depth)) blocks.push_back(&lm->inv_depth);
+  MarginalizationOptions mo;
+  mo.skip_failed_residuals = true;
+  Marginalizer m(mo);
+  m.AddFromProblem(problem, blocks);
+  auto prior = std::make_shared<LinearizedPrior>();
+  ASSERT_TRUE(m.Marginalize(prior.get()));
+  ASSERT_GT(prior->Rank(), 30);
+  for (auto& [key, lm] : w->graph.landmarks)
+    if (lm->host_id == k0->id) lm->retired = true;
+  bo->first = 1;
+  bo->marginalization_prior = prior;
+}
+
+Solved SolveWith(const std::string& solver, int max_iterations, bool with_marginalization_prior = false) {
   Window w;
   MakeWindow(&w);
   Perturb(&w, 7);
   w.config.solver.window_solver = solver;
   w.config.solver.max_iterations = max_iterations;
   w.config.solver.max_time_s = 100.0;
+  BuildOptions bo;
+  if (with_marginalization_prior) MarginalizeFirst(&w, &bo);
   ceres::Problem::Options po;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
-  BuildOptions bo;
   const BuildResult br = BuildProblem(w.graph, w.config, w.calib, bo, &problem);
   EXPECT_GT(br.reprojection_residuals, 100);
   EXPECT_GT(br.imu_factors, 0);
@@ -100,6 +127,38 @@ TEST(SchurSolver, SameIteratesAsCeresOnAViWindow) {
               << " -> " << ours.result.final_cost << " (Ceres " << ceres.result.final_cost << "), max |dx| "
               << MaxAbsDiff(ours.values, ceres.values) << "\n";
   }
+}
+
+// With a marginalisation prior (a dense factor on most of the window, whose
+// J^T J SchurSolver forms once per solve: constant first-estimate Jacobians)
+// and the reprojections evaluated through TangentCostFunction.
+TEST(SchurSolver, SameIteratesAsCeresWithAMarginalizationPrior) {
+  for (const int it : {1, 3, 8, 100}) {
+    const Solved ours = SolveWith("schur", it, true), ceres = SolveWith("ceres", it, true);
+    ASSERT_TRUE(ours.result.schur);
+    EXPECT_TRUE(ours.result.usable);
+    EXPECT_EQ(ours.result.iterations, ceres.result.iterations) << it;
+    EXPECT_NEAR(ours.result.final_cost, ceres.result.final_cost, 1e-8 * ceres.result.final_cost) << it;
+    EXPECT_LT(ours.result.final_cost, 0.5 * ours.result.initial_cost) << it;
+    EXPECT_LT(MaxAbsDiff(ours.values, ceres.values), 1e-7) << it;
+  }
+}
+
+TEST(SchurSolver, TakesTangentJacobiansWhereTheFactorGivesThem) {
+  Window w;
+  MakeWindow(&w);
+  BuildOptions bo;
+  MarginalizeFirst(&w, &bo);
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  const BuildResult br = BuildProblem(w.graph, w.config, w.calib, bo, &problem);
+  SchurSolver s;
+  ASSERT_TRUE(s.FromProblem(problem, [](const double*) { return false; }));
+  // Every reprojection (AnalyticReprojectionFactor) and the prior; not the
+  // IMU, depth-prior or non-holonomic factors.
+  EXPECT_EQ(s.NumTangentResidualBlocks(), br.reprojection_residuals + 1);
+  EXPECT_LT(s.NumTangentResidualBlocks(), s.NumResidualBlocks());
 }
 
 // r = (x - 10) for x <= limit; past it the cost cannot be evaluated.

@@ -151,6 +151,29 @@ void CheckCase(const Case& c, const Calibration& calib, double rho_scale = 1.0) 
       EXPECT_LT(diff, 1e-9 * std::max(1.0, scale)) << "block " << b;
     }
   }
+  {  // tangent route (TangentCostFunction) == ambient Jacobian times PlusJacobian
+    double ra[2], rt[2], ja[3][14], jt[3][12];
+    double* pa[] = {ja[0], ja[1], ja[2]};
+    double* pt_[] = {jt[0], jt[1], jt[2]};
+    ASSERT_TRUE(analytic.Evaluate(p3.data(), ra, pa));
+    ASSERT_TRUE(analytic.EvaluateTangent(p3.data(), rt, pt_));
+    EXPECT_EQ(ra[0], rt[0]);
+    EXPECT_EQ(ra[1], rt[1]);
+    EXPECT_TRUE(analytic.TangentSpaceOf(0, &kPose) && analytic.TangentSpaceOf(1, &kPose) &&
+                analytic.TangentSpaceOf(2, nullptr));
+    EXPECT_FALSE(analytic.TangentSpaceOf(0, nullptr));
+    EXPECT_FALSE(analytic.TangentSpaceOf(2, &kPose));
+    for (int b = 0; b < 2; ++b) {
+      Eigen::Matrix<double, 7, 6, Eigen::RowMajor> P;
+      kPose.PlusJacobian(p3[b], P.data());
+      const Eigen::Matrix<double, 2, 6> via_ambient = Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>>(ja[b]) * P;
+      const Eigen::Matrix<double, 2, 6> direct = Eigen::Map<Eigen::Matrix<double, 2, 6, Eigen::RowMajor>>(jt[b]);
+      EXPECT_LT((via_ambient - direct).cwiseAbs().maxCoeff(), 1e-12 * std::max(1.0, direct.cwiseAbs().maxCoeff()))
+          << "block " << b;
+    }
+    EXPECT_EQ(ja[2][0], jt[2][0]);
+    EXPECT_EQ(ja[2][1], jt[2][1]);
+  }
   AVSLAM_EXPECT_JACOBIANS_OK(*stereo, p3, m3, 1e-5);
   AVSLAM_EXPECT_JACOBIANS_OK(*same, p1, m1, 1e-5);
 }

@@ -27,7 +27,7 @@ void SchurSolver::Clear() {
   index_.clear();
   residuals_.clear();
   points_.clear();
-  dense_cols_ = jac_size_ = res_size_ = w_size_ = point_cols_ = h_size_ = max_cols_ = 0;
+  dense_cols_ = jac_size_ = res_size_ = w_size_ = point_cols_ = h_size_ = max_cols_ = hconst_size_ = 0;
 }
 
 bool SchurSolver::FromProblem(const ceres::Problem& problem, const std::function<bool(const double*)>& eliminate) {
@@ -98,6 +98,14 @@ bool SchurSolver::FromProblem(const ceres::Problem& problem, const std::function
     r.loss = problem.GetLossFunctionForResidualBlock(ids[i]);
     r.rows = r.cost->num_residuals();
     r.blocks = rblocks[i];
+    if (const auto* tc = dynamic_cast<const TangentCostFunction*>(r.cost)) {
+      bool all = true;
+      for (size_t k = 0; k < r.blocks.size(); ++k) {
+        const Block& b = blocks_[r.blocks[k]];
+        all = all && (b.constant || tc->TangentSpaceOf(static_cast<int>(k), b.manifold));
+      }
+      if (all) r.tangent_cost = tc;
+    }
     for (int bi : r.blocks) {
       const Block& b = blocks_[bi];
       if (b.constant) continue;
@@ -130,6 +138,10 @@ bool SchurSolver::FromProblem(const ceres::Problem& problem, const std::function
     }
     r.jac_offset = jac_size_;
     r.res_offset = res_size_;
+    if (r.tangent_cost && r.tangent_cost->ConstantTangentJacobians() && !r.loss && r.rows != 2) {
+      r.hconst_offset = hconst_size_;
+      hconst_size_ += r.tangent_cols * r.tangent_cols;
+    }
     jac_size_ += r.rows * r.tangent_cols;
     res_size_ += r.rows;
     max_cols_ = std::max(max_cols_, r.tangent_cols);
@@ -140,6 +152,11 @@ bool SchurSolver::FromProblem(const ceres::Problem& problem, const std::function
     w_size_ += p.rows * p.dim;
   }
   return true;
+}
+
+int SchurSolver::NumTangentResidualBlocks() const {
+  return static_cast<int>(
+      std::count_if(residuals_.begin(), residuals_.end(), [](const Residual& r) { return r.tangent_cost != nullptr; }));
 }
 
 bool SchurSolver::Cost(double* cost) const {
@@ -184,7 +201,7 @@ inline double Dot(const double* x, const double* y, int n) {
 // Buffers of one Solve, kept per thread so that a window solve per keyframe
 // does not allocate (and page-fault) its ~0.5 MB afresh.
 struct Workspace {
-  std::vector<double> jac, res, plus_jac, amb, Hcc, S, gc, Dc, rhs, dc, Hpp, Ainv, gp, Dp, dp, v, W, T, dl;
+  std::vector<double> jac, res, jac2, res2, hconst, plus_jac, amb, Hcc, S, gc, Dc, rhs, dc, Hpp, Ainv, gp, Dp, dp, v, W, T, dl;
   std::vector<double> hl, gl, saved, candidate, xn, tmp, ng, rscratch;
   std::vector<int> plus_offset;
   std::vector<const double*> params;
@@ -237,6 +254,9 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
   for (const Point& p : points_) max_t = std::max(max_t, static_cast<size_t>(p.rows * p.dim));
   Fit(&w.jac, jac_size_);
   Fit(&w.res, res_size_);
+  Fit(&w.jac2, jac_size_);
+  Fit(&w.hconst, hconst_size_);
+  Fit(&w.res2, res_size_);
   Fit(&w.plus_jac, plus_total);
   Fit(&w.amb, max_amb);
   Fit(&w.Hcc, static_cast<size_t>(N) * N);
@@ -258,33 +278,39 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
   double* gp = w.gp.data();
   double* W = w.W.data();
 
-  // Jacobians, residuals and the normal equations at the current values:
-  // H_cc (lower triangle) and g_c; per point H_pp, g_p and W = J_c^T J_p
-  // stacked over its neighbours.
-  auto linearize = [&]() -> bool {
+  // Residuals and tangent Jacobians at the current values, with the robust
+  // correction, into (jac, res), and the cost 0.5 sum rho(|r|^2) before that
+  // correction. A step's candidate is evaluated this way at once: its cost
+  // decides the step, and an accepted step's Jacobians are then already
+  // there (two buffers, so that a rejected candidate leaves the current
+  // linearisation intact).
+  double* jac_cur = w.jac.data();
+  double* res_cur = w.res.data();
+  double* jac_new = w.jac2.data();
+  double* res_new = w.res2.data();
+  auto evaluate = [&](double* jac, double* res, double* cost_out) -> bool {
     for (size_t i = 0; i < blocks_.size(); ++i) {
       const Block& b = blocks_[i];
       if (w.plus_offset[i] >= 0 && !b.manifold->PlusJacobian(b.x, w.plus_jac.data() + w.plus_offset[i])) return false;
     }
-    std::fill(Hcc, Hcc + static_cast<size_t>(N) * N, 0.0);
-    std::fill(gc, gc + N, 0.0);
-    std::fill(w.Hpp.begin(), w.Hpp.begin() + h_size_, 0.0);
-    std::fill(gp, gp + point_cols_, 0.0);
-    std::fill(W, W + w_size_, 0.0);
+    double total = 0.0;
     for (const Residual& r : residuals_) {
       const int nr = r.rows, n = r.tangent_cols;
       w.params.clear();
       w.jac_ptrs.clear();
       int off = 0;
+      const bool tangent = r.tangent_cost != nullptr;
       for (int bi : r.blocks) {
         const Block& b = blocks_[bi];
         w.params.push_back(b.x);
         w.jac_ptrs.push_back(b.constant ? nullptr : w.amb.data() + off);
-        off += nr * b.ambient;
+        off += nr * (tangent ? b.tangent : b.ambient);
       }
-      double* rp = w.res.data() + r.res_offset;
-      if (!r.cost->Evaluate(w.params.data(), rp, w.jac_ptrs.data())) return false;
-      double* Jd = w.jac.data() + r.jac_offset;
+      double* rp = res + r.res_offset;
+      if (tangent ? !r.tangent_cost->EvaluateTangent(w.params.data(), rp, w.jac_ptrs.data())
+                  : !r.cost->Evaluate(w.params.data(), rp, w.jac_ptrs.data()))
+        return false;
+      double* Jd = jac + r.jac_offset;
       MapM J(Jd, nr, n);
       MapV rv(rp, nr);
       size_t k = 0;
@@ -293,7 +319,13 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
         if (b.constant) continue;
         const Seg& sg = r.segs[k++];
         const double* Pd = b.manifold ? w.plus_jac.data() + w.plus_offset[r.blocks[bk]] : nullptr;
-        if (b.manifold && b.ambient == 7 && b.tangent == 6) {  // the pose manifold
+        if (tangent) {
+          if (nr == 2 && b.tangent == 6)
+            Eigen::Map<Eigen::Matrix<double, 2, 6>>(Jd + static_cast<size_t>(sg.lcol) * 2) =
+                Eigen::Map<const Eigen::Matrix<double, 2, 6, Eigen::RowMajor>>(w.jac_ptrs[bk]);
+          else
+            J.middleCols(sg.lcol, b.tangent) = Eigen::Map<const RowMatrix>(w.jac_ptrs[bk], nr, b.tangent);
+        } else if (b.manifold && b.ambient == 7 && b.tangent == 6) {  // the pose manifold
           J.middleCols(sg.lcol, 6).noalias() =
               Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>>(w.jac_ptrs[bk], nr, 7)
                   .lazyProduct(Eigen::Map<const Eigen::Matrix<double, 7, 6, Eigen::RowMajor>>(Pd));
@@ -305,7 +337,29 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
         }
       }
       if (!rv.allFinite() || !J.allFinite()) return false;
+      total += 0.5 * RobustRho(r.loss, rv.squaredNorm());
       ApplyRobustLoss(r.loss, rv, J);  // no-op without a loss
+    }
+    if (!std::isfinite(total)) return false;
+    *cost_out = total;
+    return true;
+  };
+
+  // The normal equations of the current linearisation (jac_cur, res_cur):
+  // H_cc (lower triangle) and g_c; per point H_pp, g_p and W = J_c^T J_p
+  // stacked over its neighbours; and the Levenberg-Marquardt diagonals.
+  bool hconst_ready = false;
+  auto accumulate = [&]() {
+    std::fill(Hcc, Hcc + static_cast<size_t>(N) * N, 0.0);
+    std::fill(gc, gc + N, 0.0);
+    std::fill(w.Hpp.begin(), w.Hpp.begin() + h_size_, 0.0);
+    std::fill(gp, gp + point_cols_, 0.0);
+    std::fill(W, W + w_size_, 0.0);
+    for (const Residual& r : residuals_) {
+      const int nr = r.rows, n = r.tangent_cols;
+      double* Jd = jac_cur + r.jac_offset;
+      const MapM J(Jd, nr, n);
+      const MapCV rv(res_cur + r.res_offset, nr);
       auto col = [&](int c) { return Jd + static_cast<size_t>(c) * nr; };
       using Stride = Eigen::OuterStride<>;
       if (nr == 2) {
@@ -330,8 +384,9 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
       } else {
         // One product for the whole local block (IMU factors, the
         // marginalisation prior), then scattered.
-        MapM H(w.hl.data(), n, n);
-        H.noalias() = J.transpose() * J;
+        // A constant Jacobian's J^T J is formed once per solve.
+        MapM H(r.hconst_offset >= 0 ? w.hconst.data() + r.hconst_offset : w.hl.data(), n, n);
+        if (r.hconst_offset < 0 || !hconst_ready) H.noalias() = J.transpose() * J;
         MapV g(w.gl.data(), n);
         g.noalias() = J.transpose() * rv;
         for (const Seg& a : r.segs) {
@@ -362,7 +417,7 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
     for (const Point& p : points_)
       for (int i = 0; i < p.dim; ++i)
         w.Dp[p.g_offset + i] = LmDiagonal(w.Hpp[p.h_offset + i * p.dim + i], o.min_lm_diagonal, o.max_lm_diagonal);
-    return true;
+    hconst_ready = true;
   };
 
   // The damped step for `radius` into dc / dp; false if a factorisation fails.
@@ -469,8 +524,8 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
         const double* d = sg.offset >= 0 ? w.dc.data() + sg.offset : w.dp.data() + points_[r.point].g_offset;
         std::copy(d, d + sg.tangent, dl + sg.lcol);
       }
-      const double* Jd = w.jac.data() + r.jac_offset;
-      const double* rp = w.res.data() + r.res_offset;
+      const double* Jd = jac_cur + r.jac_offset;
+      const double* rp = res_cur + r.res_offset;
       for (int i = 0; i < r.rows; ++i) {
         double jd = 0.0;
         for (int c = 0; c < r.tangent_cols; ++c) jd += Jd[static_cast<size_t>(c) * r.rows + i] * dl[c];
@@ -520,11 +575,13 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
     return std::sqrt(s);
   };
 
-  if (!linearize()) {
+  double linearized_cost = 0.0;
+  if (!evaluate(jac_cur, res_cur, &linearized_cost)) {
     sum.message = "a residual or Jacobian failed to evaluate";
     sum.usable = false;
     return sum;
   }
+  accumulate();
   copy_out(&w.saved);
   double x_norm = norm_of(w.saved);
   if (gradient_max_norm() <= o.gradient_tolerance) {
@@ -582,7 +639,7 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
       }
     }
     double new_cost = std::numeric_limits<double>::max();
-    if (!plus_ok || !CostWith(&new_cost, &w.params, &w.rscratch)) new_cost = std::numeric_limits<double>::max();
+    if (!plus_ok || !evaluate(jac_new, res_new, &new_cost)) new_cost = std::numeric_limits<double>::max();
     copy_out(&w.candidate);
     double step_norm = 0.0;
     for (int i = 0; i < total_ambient; ++i)
@@ -612,10 +669,9 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
     cost = new_cost;
     w.saved.swap(w.candidate);
     x_norm = norm_of(w.saved);
-    if (!linearize()) {
-      sum.message = "a residual or Jacobian failed to evaluate at the accepted point";
-      break;
-    }
+    std::swap(jac_cur, jac_new);
+    std::swap(res_cur, res_new);
+    accumulate();
     radius = std::min(o.max_trust_region_radius, radius / std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * quality - 1.0, 3)));
     decrease_factor = 2.0;
     if (gradient_max_norm() <= o.gradient_tolerance) {

@@ -134,6 +134,7 @@ class Marginalizer {
   std::map<double*, BlockInfo> info_;
   std::set<double*> marginalized_;
   std::vector<double*> order_;  // first-seen order of blocks (deterministic columns)
+  std::set<const double*> ordered_;  // the blocks in order_
   mutable int skipped_ = 0;
 };
 

@@ -16,23 +16,31 @@
 /// Ceres maps back through PlusJacobian(x) to exactly J_tangent
 /// (MinusJacobian * PlusJacobian = I for avslam's manifolds). At x = x0 this is
 /// the exact derivative; away from x0 it deliberately is not (that is FEJ).
+/// Through TangentCostFunction (SchurSolver, Marginalizer) the constant
+/// column blocks are given directly.
 
 #include <ceres/cost_function.h>
 
 #include <memory>
 
 #include "avslam/core/marginalization.h"
+#include "avslam/core/tangent_cost_function.h"
 
 namespace avslam {
 
 /// Ceres cost function of a LinearizedPrior; parameter blocks = prior.blocks.
-class MarginalizationPriorFactor final : public ceres::CostFunction {
+class MarginalizationPriorFactor final : public ceres::CostFunction, public TangentCostFunction {
  public:
   explicit MarginalizationPriorFactor(std::shared_ptr<const LinearizedPrior> prior);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+  /// The tangent Jacobians: the sqrt(S) V^T column blocks themselves.
+  bool EvaluateTangent(double const* const* parameters, double* residuals, double** jacobians) const override;
+  bool TangentSpaceOf(int block, const ceres::Manifold* manifold) const override;
+  bool ConstantTangentJacobians() const override { return true; }
   const LinearizedPrior& prior() const { return *prior_; }
 
  private:
+  bool Compute(double const* const* parameters, double* residuals, double** jacobians, bool tangent) const;
   std::shared_ptr<const LinearizedPrior> prior_;
 };
 

@@ -33,7 +33,8 @@
 ///   d q/d theta_t = R_C_B [q_Bt]x,                   d q/d p_t = -rho R_C_B R_W_Bt^T,
 ///   d q/d rho = R_C_B (R_W_Bt^T (R_W_Bh t_B_C + p_h - p_t) - t_B_C),
 /// times d pi/d q (PinholeCamera::Project), rotation columns mapped to the ambient
-/// quaternion with PoseManifold::MinusJacobian (see imu_factor.h).
+/// quaternion with PoseManifold::MinusJacobian (see imu_factor.h); through
+/// TangentCostFunction, the same Jacobians without that lift.
 /// Use with a robust loss (FactorLossesConfig::reprojection, Cauchy by default).
 
 #include <ceres/autodiff_cost_function.h>
@@ -44,6 +45,7 @@
 
 #include "avslam/core/calibration.h"
 #include "avslam/core/camera.h"
+#include "avslam/core/tangent_cost_function.h"
 
 namespace avslam {
 
@@ -114,13 +116,17 @@ class ReprojectionFactor {
 
 /// ReprojectionFactor with analytic Jacobians (see file comment). 2 residuals,
 /// blocks pose_host (7), pose_target (7), inverse_depth (1).
-class AnalyticReprojectionFactor final : public ceres::SizedCostFunction<2, 7, 7, 1> {
+class AnalyticReprojectionFactor final : public ceres::SizedCostFunction<2, 7, 7, 1>, public TangentCostFunction {
  public:
   AnalyticReprojectionFactor(const Eigen::Vector2d& uv_host, const Eigen::Vector2d& uv_target,
                              const Calibration& calib, double sigma_px);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+  /// Pose Jacobians 2 x 6 in PoseManifold's tangent space (d theta, d p).
+  bool EvaluateTangent(double const* const* parameters, double* residuals, double** jacobians) const override;
+  bool TangentSpaceOf(int block, const ceres::Manifold* manifold) const override;
 
  private:
+  bool Compute(double const* const* parameters, double* residuals, double** jacobians, bool tangent) const;
   Eigen::Vector3d f_host_;
   Eigen::Vector2d uv_target_;
   Eigen::Matrix3d R_B_C_;

@@ -33,7 +33,7 @@
 /// rounding (tests/estimator/schur_solver_test.cc compares both).
 ///
 /// Jacobians are taken in the blocks' tangent spaces (ambient Jacobian times
-/// Manifold::PlusJacobian); robust losses get Ceres' Triggs correction
+/// Manifold::PlusJacobian, or directly from a TangentCostFunction); robust losses get Ceres' Triggs correction
 /// (ApplyRobustLoss, avslam/core/marginalization.h).
 
 #include <ceres/cost_function.h>
@@ -42,6 +42,8 @@
 #include <ceres/problem.h>
 
 #include <functional>
+
+#include "avslam/core/tangent_cost_function.h"
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -98,6 +100,8 @@ class SchurSolver {
   int NumDenseColumns() const { return dense_cols_; }
   int NumPointBlocks() const { return static_cast<int>(points_.size()); }
   int NumResidualBlocks() const { return static_cast<int>(residuals_.size()); }
+  /// Residual blocks evaluated through TangentCostFunction.
+  int NumTangentResidualBlocks() const;
   void Clear();
 
  private:
@@ -118,6 +122,9 @@ class SchurSolver {
   struct Residual {
     const ceres::CostFunction* cost;
     const ceres::LossFunction* loss;
+    // Set when the cost function gives tangent-space Jacobians for every
+    // variable block (TangentCostFunction): evaluated through that.
+    const TangentCostFunction* tangent_cost = nullptr;
     int rows;
     std::vector<int> blocks;  // indices into blocks_, in the cost function's order
     std::vector<Seg> segs;    // its variable blocks, in the same order
@@ -125,6 +132,7 @@ class SchurSolver {
     int pcol = -1;            // local column of the point block
     int tangent_cols = 0;     // variable tangent columns (its local Jacobian's width)
     int jac_offset = 0;       // start of its tangent Jacobian (rows x tangent_cols, column-major)
+    int hconst_offset = -1;   // constant tangent Jacobian without a loss: start of its cached J^T J
     int res_offset = 0;
   };
   // A dense block that shares a residual with a point.
@@ -151,7 +159,7 @@ class SchurSolver {
   std::vector<Residual> residuals_;
   std::vector<Point> points_;
   int dense_cols_ = 0;
-  int jac_size_ = 0, res_size_ = 0, w_size_ = 0, point_cols_ = 0, h_size_ = 0, max_cols_ = 0;
+  int jac_size_ = 0, res_size_ = 0, w_size_ = 0, point_cols_ = 0, h_size_ = 0, max_cols_ = 0, hconst_size_ = 0;
 };
 
 }  // namespace avslam
