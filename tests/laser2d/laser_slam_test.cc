@@ -66,6 +66,49 @@ TEST(LaserSlam2D, TwoLapsInSimulatedRoom) {
   EXPECT_GT(odo.trans_mean, 5 * slam.trans_mean);
 }
 
+// Odometry that freezes for 4 scans and then jumps by the whole missed
+// motion (as the MIT CSAIL log does four times), in a corridor whose walls
+// repeat every metre. Through the frozen scans the tracking follows the
+// scans; composing the 1 m catch-up step onto the last tracked pose would
+// predict 0.8 m too far, and the ICP would lock onto the next repeat of the
+// walls. Predicting from the last scan with moving odometry does not.
+TEST(LaserSlam2D, OdometryDropoutsInARepetitiveCorridor) {
+  std::mt19937 rng(3);
+  // Corridor 2 m wide along x, open ahead; on both walls a 0.1 m deep,
+  // 0.2 m wide pilaster every metre.
+  std::vector<test::WallSegment2D> walls = {{{-2, -1}, {40, -1}}, {{-2, 1}, {40, 1}}, {{-2, -1}, {-2, 1}}};
+  for (int i = 0; i < 40; ++i)
+    for (double side : {-1.0, 1.0}) {
+      const double x = i, y = side * 0.9;
+      walls.push_back({{x, side}, {x, y}});
+      walls.push_back({{x, y}, {x + 0.2, y}});
+      walls.push_back({{x + 0.2, y}, {x + 0.2, side}});
+    }
+  // 0.2 m per scan along the corridor; the odometry holds its pose for the
+  // scans in the dropouts and then reports the true pose again.
+  const int n = 150;
+  const std::vector<int> dropouts = {40, 80, 120};
+  std::vector<LaserScan2D> scans;
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector3d truth(0.2 * k, 0.0, 0.0);
+    int odom_k = k;
+    for (int d : dropouts)
+      if (k >= d && k < d + 4) odom_k = d - 1;
+    LaserScan2D s;
+    s.t_s = 0.2 * k;
+    s.T_O_R = Eigen::Vector3d(0.2 * odom_k, 0.0, 0.0);
+    s.points_R = test::SimulateScan(walls, truth, &rng, 0.01, 181, -M_PI / 2);
+    scans.push_back(s);
+  }
+  const std::vector<Relation2D> rel = {{scans[0].t_s, scans[n - 1].t_s, Eigen::Vector3d(0.2 * (n - 1), 0, 0)}};
+  const LaserSlam2DResult r = RunLaserSlam2D(scans, LaserSlam2DOptions());
+  EXPECT_LT(EvaluateRelations(r.t_s, r.T_W_R, rel).trans_mean, 0.1);
+  LaserSlam2DOptions off;
+  off.tracking_bridge_odometry_dropouts = false;
+  const LaserSlam2DResult r0 = RunLaserSlam2D(scans, off);
+  EXPECT_GT(EvaluateRelations(r0.t_s, r0.T_W_R, rel).trans_mean, 1.0);  // about 1 m per dropout
+}
+
 std::vector<Eigen::Vector2d> Segment(Eigen::Vector2d a, Eigen::Vector2d b, double step) {
   std::vector<Eigen::Vector2d> p;
   const int n = static_cast<int>((b - a).norm() / step);
@@ -95,25 +138,41 @@ TEST(TranslationConstraint2D, CorridorRoomAndLShape) {
   EXPECT_NEAR(TranslationConstraint2D(ell, 0.25), 0.25, 0.03);
 }
 
-// The end of the MIT CSAIL log returns to its start about 30 m away from
-// where the scan-matching chain puts it: only the global search finds that
-// loop (the proximity search looks 4 m around). Before it the relation
-// error was 1.72 +- 6.88 m (docs/laser2d.md).
+// Without the odometry-dropout bridge, the end of the MIT CSAIL log returns
+// to its start about 30 m away from where the scan-matching chain puts it:
+// only the global search finds that loop (the proximity search looks 4 m
+// around). Before it the relation error was 1.72 +- 6.88 m
+// (docs/laser2d.md). With the bridge the drift stays within 4 m.
 TEST(LaserSlam2DReal, CsailEndToStartClosureFoundByTheGlobalSearch) {
   AVSLAM_REQUIRE_DATA(log_path, "laser2d/radish/mit-csail.clf.bz2");
   AVSLAM_REQUIRE_DATA(rel_path, "laser2d/radish/mit-csail.relations");
   const auto scans = ScansFromCarmen(ReadCarmenLog(log_path));
-  const LaserSlam2DResult r = RunLaserSlam2D(scans, LaserSlam2DOptions());
+  LaserSlam2DOptions o;
+  o.tracking_bridge_odometry_dropouts = false;
+  const LaserSlam2DResult r = RunLaserSlam2D(scans, o);
   EXPECT_GE(r.global_loops_accepted, 3);
   const RelationErrors e = EvaluateRelations(r.t_s, r.T_W_R, ReadRelations(rel_path));
   EXPECT_EQ(e.missing, 0);
   EXPECT_LT(e.trans_mean, 0.06);
-  LaserSlam2DOptions off;
+  LaserSlam2DOptions off = o;
   off.global_loops = false;
   off.final_loop_passes = 0;  // the final passes cannot reach a loop 30 m off either
   const LaserSlam2DResult r0 = RunLaserSlam2D(scans, off);
   EXPECT_EQ(r0.global_loops_accepted, 0);
   EXPECT_GT(EvaluateRelations(r0.t_s, r0.T_W_R, ReadRelations(rel_path)).trans_mean, 1.0);
+}
+
+// The MIT CSAIL log with its odometry dropouts bridged (default options):
+// 0.0398 +- 0.0864 m before the bridge, below Cartographer's published
+// 0.0319 m with it (docs/laser2d.md).
+TEST(LaserSlam2DReal, CsailWithOdometryDropoutsBridged) {
+  AVSLAM_REQUIRE_DATA(log_path, "laser2d/radish/mit-csail.clf.bz2");
+  AVSLAM_REQUIRE_DATA(rel_path, "laser2d/radish/mit-csail.relations");
+  const auto scans = ScansFromCarmen(ReadCarmenLog(log_path));
+  const LaserSlam2DResult r = RunLaserSlam2D(scans, LaserSlam2DOptions());
+  const RelationErrors e = EvaluateRelations(r.t_s, r.T_W_R, ReadRelations(rel_path));
+  EXPECT_EQ(e.missing, 0);
+  EXPECT_LT(e.trans_mean, 0.032);
 }
 
 // ACES has long self-similar corridors: tight ICP fits 30-48 m away from the

@@ -355,10 +355,41 @@ LaserSlam2DResult RunLaserSlam2D(const std::vector<LaserScan2D>& scans, const La
   PointGrid2D coarse_grid(local_map(0, 0), o.tracking_icp_coarse.max_correspondence_distance_m);
   Eigen::Vector3d T_W_prev = Eigen::Vector3d::Zero();
   Eigen::Vector3d last_motion = Eigen::Vector3d::Zero();
+  // Odometry anchors (LaserSlam2DOptions::tracking_bridge_odometry_dropouts):
+  // the last scan whose odometry position advanced by at least
+  // tracking_dropout_min_step_m (At), and the last whose odometry heading
+  // changed (Ar), each held as its tracked pose in the previous scan's frame
+  // (T_P_At, T_P_Ar: they follow the optimisations) and its odometry pose.
+  Eigen::Vector3d T_P_At = Eigen::Vector3d::Zero(), T_P_Ar = Eigen::Vector3d::Zero();
+  Eigen::Vector3d T_O_At = scans[0].T_O_R, T_O_Ar = scans[0].T_O_R;
   for (int s = 1; s < n; ++s) {
     if (o.progress) o.progress(s, n);
     const Eigen::Vector3d odom_delta = BetweenSE2(scans[s - 1].T_O_R, scans[s].T_O_R);
-    const Eigen::Vector3d predicted = ComposeSE2(T_W_prev, odom_delta);
+    Eigen::Vector3d predicted = ComposeSE2(T_W_prev, odom_delta);
+    // Odometry that freezes for a few scans and then jumps by all the motion
+    // it missed: while frozen, the tracking follows the scans (the
+    // constant-velocity hypothesis), so composing the catch-up step onto the
+    // last tracked pose would count that motion twice. At the first fresh
+    // step, if the scans have moved the robot by at least
+    // tracking_dropout_min_tracked_m (rad) since the anchor and the step
+    // makes up for that motion (is at least as long, or turns at least as
+    // far the same way), the prediction is taken from the anchor instead,
+    // T_W_A * (T_O_A^-1 T_O_R) (position from At, heading from Ar), which
+    // counts it once. A stop (odometry and scans both still), slow motion
+    // the odometry under-reports without catching up, and fresh odometry at
+    // every scan keep the previous-scan prediction.
+    const double step_xy = odom_delta.head<2>().norm();
+    const double tracked_xy = T_P_At.head<2>().norm();  // motion since At
+    const double tracked_th = -T_P_Ar[2];               // turn since Ar
+    const bool fresh_xy = step_xy >= o.tracking_dropout_min_step_m;
+    const bool fresh_th = odom_delta[2] != 0.0;
+    if (o.tracking_bridge_odometry_dropouts && fresh_xy && tracked_xy >= o.tracking_dropout_min_tracked_m &&
+        step_xy >= tracked_xy)
+      predicted.head<2>() =
+          ComposeSE2(ComposeSE2(T_W_prev, T_P_At), BetweenSE2(T_O_At, scans[s].T_O_R)).head<2>();
+    if (o.tracking_bridge_odometry_dropouts && fresh_th && std::abs(tracked_th) >= o.tracking_dropout_min_tracked_rad &&
+        odom_delta[2] * tracked_th > 0.0 && std::abs(odom_delta[2]) >= std::abs(tracked_th))
+      predicted[2] = T_W_prev[2] + T_P_Ar[2] + WrapAngle(scans[s].T_O_R[2] - T_O_Ar[2]);
     const std::vector<Eigen::Vector2d> src = VoxelDownsample2D(scans[s].points_R, o.voxel_m);
     Eigen::Vector3d T_W_R = predicted;
     // Hypotheses: odometry prediction, and constant velocity (last matched motion).
@@ -401,6 +432,16 @@ LaserSlam2DResult RunLaserSlam2D(const std::vector<LaserScan2D>& scans, const La
     else ++res.matches_rejected;
     last_motion = BetweenSE2(T_W_prev, T_W_R);
     T_W_R[2] = WrapAngle(T_W_R[2]);
+    auto move_anchor = [&](bool fresh, Eigen::Vector3d* T_P_A, Eigen::Vector3d* T_O_A) {
+      if (fresh) {
+        T_P_A->setZero();
+        *T_O_A = scans[s].T_O_R;
+      } else {
+        *T_P_A = BetweenSE2(T_W_R, ComposeSE2(T_W_prev, *T_P_A));
+      }
+    };
+    move_anchor(fresh_xy, &T_P_At, &T_O_At);
+    move_anchor(fresh_th, &T_P_Ar, &T_O_Ar);
     const int k_last = static_cast<int>(kf_pose.size()) - 1;
     const Eigen::Vector3d rel = BetweenSE2(kf_pose[k_last], T_W_R);
     if (rel.head<2>().norm() < o.keyframe_distance_m && std::abs(rel[2]) < o.keyframe_angle_rad) {

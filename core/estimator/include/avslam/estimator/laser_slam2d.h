@@ -48,6 +48,24 @@ struct LaserSlam2DOptions {
   double tracking_good_rmse_m = 0.03;
   double tracking_good_inlier_ratio = 0.9;
   std::vector<double> tracking_rotation_hypotheses_rad;
+  /// Odometry dropouts: when the odometry position has advanced by less
+  /// than tracking_dropout_min_step_m per scan (its heading not at all)
+  /// while the scan matching moved the robot by at least
+  /// tracking_dropout_min_tracked_m (rad), a first fresh odometry step that
+  /// makes up for that motion (at least as long, or turning at least as far
+  /// the same way) predicts the position (heading) from the last scan whose
+  /// odometry did move, T_W_A * (T_O_A^-1 T_O_R), not from the previous
+  /// scan. The MIT CSAIL log freezes its odometry for 3-4 scans and then
+  /// jumps by the whole missed motion (0.5-1 m, up to 1.5 rad) four times;
+  /// tracked through the frozen scans by constant velocity, the robot would
+  /// otherwise get that motion twice. Stops, slow motion the odometry
+  /// under-reports without catching up (Intel, ACES: 0.1-0.3 m tracked over
+  /// steps of 1-4 cm) and odometry that moves at every scan keep the
+  /// previous-scan prediction.
+  bool tracking_bridge_odometry_dropouts = true;
+  double tracking_dropout_min_step_m = 0.01;
+  double tracking_dropout_min_tracked_m = 0.1;
+  double tracking_dropout_min_tracked_rad = 0.1;
   double tracking_max_rmse_m = 0.12;
   double tracking_min_inlier_ratio = 0.4;
   /// Scan-matching (odometry) edge noise.
