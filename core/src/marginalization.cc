@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "avslam/core/error.h"
+#include "avslam/core/tangent_cost_function.h"
 
 namespace avslam {
 
@@ -175,25 +176,6 @@ bool Marginalizer::Marginalize(LinearizedPrior* prior, std::string* error) const
   for (const Residual& res : residuals_) {
     const int nr = res.cost->num_residuals();
     const auto& sizes = res.cost->parameter_block_sizes();
-    size_t total = 0;
-    for (int sz : sizes) total += static_cast<size_t>(nr) * sz;
-    if (amb.size() < total) amb.resize(total);
-    jac_ptrs.resize(sizes.size());
-    total = 0;
-    for (size_t k = 0; k < sizes.size(); ++k) {
-      jac_ptrs[k] = amb.data() + total;
-      total += static_cast<size_t>(nr) * sizes[k];
-    }
-    r.resize(nr);
-    if (!res.cost->Evaluate(res.blocks.data(), r.data(), jac_ptrs.data()) ||
-        !r.allFinite()) {
-      if (options_.skip_failed_residuals) {
-        ++skipped_;
-        continue;
-      }
-      return fail("a residual block failed to evaluate or is not finite");
-    }
-    // Stack the tangent Jacobian [nr x n_local].
     col_off.clear();
     col_t.clear();
     int n_local = 0;
@@ -202,21 +184,50 @@ bool Marginalizer::Marginalize(LinearizedPrior* prior, std::string* error) const
       col_t.push_back(tsize[b]);
       n_local += col_t.back();
     }
+    // Tangent Jacobians straight from the factor where it gives them
+    // (TangentCostFunction), else ambient ones mapped through PlusJacobian.
+    const auto* tangent_cost = dynamic_cast<const TangentCostFunction*>(res.cost);
+    for (size_t k = 0; tangent_cost && k < res.blocks.size(); ++k) {
+      const BlockInfo& bi = info_.at(res.blocks[k]);
+      if (!bi.constant && !tangent_cost->TangentSpaceOf(static_cast<int>(k), bi.manifold)) tangent_cost = nullptr;
+    }
+    size_t total = 0;
+    for (size_t k = 0; k < sizes.size(); ++k) total += static_cast<size_t>(nr) * sizes[k];
+    if (amb.size() < total) amb.resize(total);
+    jac_ptrs.resize(sizes.size());
+    total = 0;
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      const bool skip = tangent_cost && info_.at(res.blocks[k]).constant;
+      jac_ptrs[k] = skip ? nullptr : amb.data() + total;
+      total += static_cast<size_t>(nr) * (tangent_cost ? col_t[k] : sizes[k]);
+    }
+    r.resize(nr);
+    const bool evaluated = tangent_cost ? tangent_cost->EvaluateTangent(res.blocks.data(), r.data(), jac_ptrs.data())
+                                        : res.cost->Evaluate(res.blocks.data(), r.data(), jac_ptrs.data());
+    if (!evaluated || !r.allFinite()) {
+      if (options_.skip_failed_residuals) {
+        ++skipped_;
+        continue;
+      }
+      return fail("a residual block failed to evaluate or is not finite");
+    }
+    // Stack the tangent Jacobian [nr x n_local].
     J.resize(nr, n_local);
     int c = 0;
     for (size_t k = 0; k < sizes.size(); ++k) {
       double* b = res.blocks[k];
       const BlockInfo& bi = info_.at(b);
       const int t = col_t[k];
-      const Eigen::Map<const RowMatrix> Ja(jac_ptrs[k], nr, sizes[k]);
       if (bi.constant) {
         J.middleCols(c, t).setZero();
+      } else if (tangent_cost) {
+        J.middleCols(c, t) = Eigen::Map<const RowMatrix>(jac_ptrs[k], nr, t);
       } else if (bi.manifold) {
         P.resize(bi.ambient, t);
         if (!bi.manifold->PlusJacobian(b, P.data())) return fail("PlusJacobian failed");
-        J.middleCols(c, t).noalias() = Ja * P;
+        J.middleCols(c, t).noalias() = Eigen::Map<const RowMatrix>(jac_ptrs[k], nr, sizes[k]) * P;
       } else {
-        J.middleCols(c, t) = Ja;
+        J.middleCols(c, t) = Eigen::Map<const RowMatrix>(jac_ptrs[k], nr, sizes[k]);
       }
       c += t;
     }

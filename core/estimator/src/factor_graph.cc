@@ -260,6 +260,21 @@ BuildResult BuildProblem(FactorGraph& graph, const Config& config, const Calibra
   } else {
     for (auto& [key, lm_ptr] : graph.landmarks) candidates.push_back(lm_ptr.get());
   }
+  // One loss object per kind, made at its first use and shared by its
+  // residual blocks (Ceres counts the references and deletes it once).
+  struct SharedLoss {
+    const std::string& name;
+    double scale;
+    bool made = false;
+    ceres::LossFunction* loss = nullptr;
+    ceres::LossFunction* Get() {
+      if (!made) loss = MakeLoss(name, scale);
+      made = true;
+      return loss;
+    }
+  };
+  SharedLoss reprojection_loss{config.loss.reprojection, config.loss.reprojection_scale};
+  SharedLoss depth_loss{config.loss.depth, config.loss.depth_scale};
   for (GraphLandmark* lm : candidates) {
     if (!lm->initialized || lm->host_id < first_id || lm->host_id > last_id) continue;
     if (options.batch ? earliest[lm->feature_id] != lm : lm->retired) continue;
@@ -276,7 +291,7 @@ BuildResult BuildProblem(FactorGraph& graph, const Config& config, const Calibra
       const auto& obs = options.batch ? kf->all_observations : kf->observations;
       ceres::ResidualBlockId id = problem->AddResidualBlock(
           MakeReprojectionCost(lm->uv_host, obs.at(fid), calib, noise),
-          MakeLoss(config.loss.reprojection, config.loss.reprojection_scale), host->pose.data(), kf->pose.data(),
+          reprojection_loss.Get(), host->pose.data(), kf->pose.data(),
           &lm->inv_depth);
       out.reprojections.push_back({id, lm->key, fid, kf->id});
       ++out.reprojection_residuals;
@@ -286,7 +301,7 @@ BuildResult BuildProblem(FactorGraph& graph, const Config& config, const Calibra
     auto hd = host->depths.find(fid);
     if (hd != host->depths.end()) {
       problem->AddResidualBlock(MakeHostDepthCost(hd->second.first, hd->second.second),
-                                MakeLoss(config.loss.depth, config.loss.depth_scale), &lm->inv_depth);
+                                depth_loss.Get(), &lm->inv_depth);
       ++out.depth_residuals;
     }
   }
