@@ -300,7 +300,7 @@ bool Marginalizer::Marginalize(LinearizedPrior* prior, std::string* error) const
     Hs_sc = Hsc.bottomRightCorner(k, k) - Hkm * Hmm_inv * Hkm.transpose();
     gs_sc = gsc.tail(k) - Hkm * (Hmm_inv * gsc.head(m));
   }
-  Hs_sc = 0.5 * (Hs_sc + Hs_sc.transpose());
+  Hs_sc = (0.5 * (Hs_sc + Hs_sc.transpose())).eval();  // .eval(): the transpose aliases
   if (!Hs_sc.allFinite() || !gs_sc.allFinite()) return fail("Schur complement is not finite");
   const Eigen::VectorXd dk_inv = d.tail(k).cwiseInverse();
   const Eigen::MatrixXd Hs = dk_inv.asDiagonal() * Hs_sc * dk_inv.asDiagonal();
@@ -325,9 +325,12 @@ bool Marginalizer::Marginalize(LinearizedPrior* prior, std::string* error) const
   // The square root of the (scaled) prior. When it is well conditioned, by
   // Cholesky, Hs_sc = L L^T: sqrt_information = L^T D^-1 and residual0 =
   // L^-1 gs_sc, so that J^T J = Hs and J^T r0 = gs, the same quadratic as the
-  // eigen form below (which it replaces at the same test as H_mm's above:
-  // no eigenvalue is then below the threshold). Otherwise the eigen
-  // decomposition, keeping the eigenvalues above the threshold.
+  // eigen form below (the two square roots differ by an orthogonal factor).
+  // The test is H_mm's above, on the pivots; pivots are not eigenvalues (a
+  // matrix can have good pivots and a tiny eigenvalue, which the eigen form
+  // would drop and this one keeps), so it is a heuristic for "nothing below
+  // the threshold". Otherwise the eigen decomposition, keeping the
+  // eigenvalues above the threshold.
   Eigen::LLT<Eigen::MatrixXd> llt_s(Hs_sc);
   bool chol = llt_s.info() == Eigen::Success;
   if (chol) {

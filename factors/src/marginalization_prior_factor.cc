@@ -4,6 +4,7 @@
 #include <typeinfo>
 
 #include "avslam/core/error.h"
+#include "avslam/core/manifold.h"
 
 namespace avslam {
 
@@ -28,7 +29,11 @@ bool MarginalizationPriorFactor::TangentSpaceOf(int block, const ceres::Manifold
   if (block < 0 || block >= static_cast<int>(prior_->manifolds.size())) return false;
   const ceres::Manifold* own = prior_->manifolds[block];
   if (!own || !manifold) return own == manifold;
-  return own == manifold || typeid(*own) == typeid(*manifold);
+  if (own == manifold) return true;
+  // Another instance of the same stateless manifold has the same tangent
+  // space (not so for a parametrised one, e.g. ceres::SubsetManifold).
+  const bool stateless = dynamic_cast<const PoseManifold*>(own) || dynamic_cast<const SO3Manifold*>(own);
+  return stateless && typeid(*own) == typeid(*manifold);
 }
 
 bool MarginalizationPriorFactor::Compute(double const* const* parameters, double* residuals, double** jacobians,

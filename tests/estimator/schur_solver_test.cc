@@ -173,6 +173,20 @@ struct Walled final : ceres::SizedCostFunction<1, 1> {
   }
 };
 
+// r = (x - 10) everywhere; its Jacobian cannot be evaluated past `limit`.
+struct JacobianWalled final : ceres::SizedCostFunction<1, 1> {
+  double limit;
+  explicit JacobianWalled(double l) : limit(l) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    r[0] = p[0][0] - 10.0;
+    if (J && J[0]) {
+      if (p[0][0] > limit) return false;
+      J[0][0] = 1.0;
+    }
+    return true;
+  }
+};
+
 // A scalar pair tied to one point-like block: the second residual touches
 // two size-1 blocks, so both stay dense.
 struct Difference final : ceres::SizedCostFunction<1, 1, 1> {
@@ -233,6 +247,33 @@ TEST(SchurSolver, FailedCandidateIsRejectedAsInCeres) {
   EXPECT_EQ(ours.iterations, static_cast<int>(sum.iterations.size()) - 1);
   std::cout << "walled: x " << b << " (Ceres " << a << "), " << ours.iterations << " steps, "
             << ours.iterations - ours.successful << " rejected\n";
+}
+
+TEST(SchurSolver, JacobianFailureAtTheAcceptedPointFailsAsInCeres) {
+  // The first step reaches x = 10 with a finite cost there, so both accept
+  // it; its Jacobian cannot be evaluated, so the solve fails and the value
+  // is left at its start.
+  for (const bool ours : {true, false}) {
+    double x = 0.0, e = 1.0;
+    ceres::Problem problem;
+    problem.AddResidualBlock(new JacobianWalled(5.0), nullptr, &x);
+    problem.AddResidualBlock(new Square(2.0), nullptr, &e);  // for Ceres' Schur solver to eliminate
+    bool usable = true;
+    if (ours) {
+      SchurSolver s;
+      ASSERT_TRUE(s.FromProblem(problem, [&e](const double* p) { return p == &e; }));
+      const SchurSolverSummary sum = s.Solve(OursLm(10));
+      usable = sum.usable;
+      EXPECT_EQ(sum.message, "a Jacobian failed to evaluate at the accepted point");
+    } else {
+      ceres::Solver::Summary sum;
+      ceres::Solve(CeresLm(10), &problem, &sum);
+      usable = sum.IsSolutionUsable();
+    }
+    EXPECT_FALSE(usable) << (ours ? "SchurSolver" : "Ceres");
+    EXPECT_EQ(x, 0.0) << (ours ? "SchurSolver" : "Ceres");
+    EXPECT_EQ(e, 1.0) << (ours ? "SchurSolver" : "Ceres");
+  }
 }
 
 TEST(SchurSolver, PointsThatShareAResidualStayDense) {

@@ -165,6 +165,15 @@ bool SchurSolver::Cost(double* cost) const {
   return CostWith(cost, &params, &r);
 }
 
+namespace {
+// |r|^2 summed in order (CostWith and the solve's evaluations agree to the bit).
+inline double SquaredNorm(const double* r, int n) {
+  double sq = 0.0;
+  for (int i = 0; i < n; ++i) sq += r[i] * r[i];
+  return sq;
+}
+}  // namespace
+
 bool SchurSolver::CostWith(double* cost, std::vector<const double*>* params, std::vector<double>* rbuf) const {
   double total = 0.0;
   for (const Residual& res : residuals_) {
@@ -173,8 +182,7 @@ bool SchurSolver::CostWith(double* cost, std::vector<const double*>* params, std
     if (static_cast<int>(rbuf->size()) < res.rows) rbuf->resize(res.rows);
     double* r = rbuf->data();
     if (!res.cost->Evaluate(params->data(), r, nullptr)) return false;
-    double sq = 0.0;
-    for (int i = 0; i < res.rows; ++i) sq += r[i] * r[i];
+    const double sq = SquaredNorm(r, res.rows);
     if (!std::isfinite(sq)) return false;
     total += 0.5 * RobustRho(res.loss, sq);
   }
@@ -202,7 +210,7 @@ inline double Dot(const double* x, const double* y, int n) {
 // does not allocate (and page-fault) its ~0.5 MB afresh.
 struct Workspace {
   std::vector<double> jac, res, jac2, res2, hconst, plus_jac, amb, Hcc, S, gc, Dc, rhs, dc, Hpp, Ainv, gp, Dp, dp, v, W, T, dl;
-  std::vector<double> hl, gl, saved, candidate, xn, tmp, ng, rscratch;
+  std::vector<double> hl, gl, saved, initial, candidate, xn, tmp, ng, rscratch;
   std::vector<int> plus_offset;
   std::vector<const double*> params;
   std::vector<double*> jac_ptrs;
@@ -271,6 +279,7 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
   Fit(&w.hl, static_cast<size_t>(max_cols_) * max_cols_);
   Fit(&w.gl, max_cols_);
   Fit(&w.saved, total_ambient);
+  Fit(&w.initial, total_ambient);
   Fit(&w.candidate, total_ambient);
   double* Hcc = w.Hcc.data();
   double* S = w.S.data();
@@ -288,10 +297,15 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
   double* res_cur = w.res.data();
   double* jac_new = w.jac2.data();
   double* res_new = w.res2.data();
-  auto evaluate = [&](double* jac, double* res, double* cost_out) -> bool {
+  // False if a residual cannot be evaluated (no cost); *jacobians_ok false if
+  // only the Jacobians failed (the cost is then still computed: Ceres decides
+  // a step on the cost alone, and fails only once such a step is accepted).
+  auto evaluate = [&](double* jac, double* res, double* cost_out, bool* jacobians_ok) -> bool {
+    *jacobians_ok = true;
     for (size_t i = 0; i < blocks_.size(); ++i) {
       const Block& b = blocks_[i];
-      if (w.plus_offset[i] >= 0 && !b.manifold->PlusJacobian(b.x, w.plus_jac.data() + w.plus_offset[i])) return false;
+      if (w.plus_offset[i] >= 0 && !b.manifold->PlusJacobian(b.x, w.plus_jac.data() + w.plus_offset[i]))
+        *jacobians_ok = false;
     }
     double total = 0.0;
     for (const Residual& r : residuals_) {
@@ -307,12 +321,19 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
         off += nr * (tangent ? b.tangent : b.ambient);
       }
       double* rp = res + r.res_offset;
-      if (tangent ? !r.tangent_cost->EvaluateTangent(w.params.data(), rp, w.jac_ptrs.data())
-                  : !r.cost->Evaluate(w.params.data(), rp, w.jac_ptrs.data()))
-        return false;
+      const bool with_jacobians = tangent ? r.tangent_cost->EvaluateTangent(w.params.data(), rp, w.jac_ptrs.data())
+                                          : r.cost->Evaluate(w.params.data(), rp, w.jac_ptrs.data());
+      if (!with_jacobians) {
+        if (!r.cost->Evaluate(w.params.data(), rp, nullptr)) return false;
+        *jacobians_ok = false;
+      }
       double* Jd = jac + r.jac_offset;
       MapM J(Jd, nr, n);
       MapV rv(rp, nr);
+      const double sq = SquaredNorm(rp, nr);
+      if (!std::isfinite(sq)) return false;
+      total += 0.5 * RobustRho(r.loss, sq);
+      if (!*jacobians_ok) continue;  // the Jacobians will not be used
       size_t k = 0;
       for (size_t bk = 0; bk < r.blocks.size(); ++bk) {
         const Block& b = blocks_[r.blocks[bk]];
@@ -336,8 +357,10 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
           J.middleCols(sg.lcol, b.tangent) = Eigen::Map<const RowMatrix>(w.jac_ptrs[bk], nr, b.ambient);
         }
       }
-      if (!rv.allFinite() || !J.allFinite()) return false;
-      total += 0.5 * RobustRho(r.loss, rv.squaredNorm());
+      if (!J.allFinite()) {
+        *jacobians_ok = false;
+        continue;
+      }
       ApplyRobustLoss(r.loss, rv, J);  // no-op without a loss
     }
     if (!std::isfinite(total)) return false;
@@ -575,14 +598,17 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
     return std::sqrt(s);
   };
 
-  double linearized_cost = 0.0;
-  if (!evaluate(jac_cur, res_cur, &linearized_cost)) {
+  // The starting cost, as Ceres takes it, from the evaluation with Jacobians.
+  bool jacobians_ok = true;
+  if (!evaluate(jac_cur, res_cur, &cost, &jacobians_ok) || !jacobians_ok) {
     sum.message = "a residual or Jacobian failed to evaluate";
     sum.usable = false;
     return sum;
   }
+  sum.initial_cost = sum.final_cost = cost;
   accumulate();
   copy_out(&w.saved);
+  copy_out(&w.initial);
   double x_norm = norm_of(w.saved);
   if (gradient_max_norm() <= o.gradient_tolerance) {
     sum.converged = true;
@@ -632,14 +658,23 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
       const double* d = block_step(b);
       if (b.manifold) {
         w.xn.resize(b.ambient);
-        plus_ok = plus_ok && b.manifold->Plus(b.x, d, w.xn.data());
+        if (!b.manifold->Plus(b.x, d, w.xn.data())) {
+          plus_ok = false;
+          break;
+        }
         std::copy(w.xn.begin(), w.xn.end(), b.x);
       } else {
         for (int k = 0; k < b.ambient; ++k) b.x[k] += d[k];
       }
     }
+    if (!plus_ok) {  // no candidate: an unsuccessful step
+      copy_in(w.saved);
+      reject();
+      continue;
+    }
     double new_cost = std::numeric_limits<double>::max();
-    if (!plus_ok || !evaluate(jac_new, res_new, &new_cost)) new_cost = std::numeric_limits<double>::max();
+    bool candidate_jacobians_ok = true;
+    if (!evaluate(jac_new, res_new, &new_cost, &candidate_jacobians_ok)) new_cost = std::numeric_limits<double>::max();
     copy_out(&w.candidate);
     double step_norm = 0.0;
     for (int i = 0; i < total_ambient; ++i)
@@ -664,6 +699,15 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
       copy_in(w.saved);
       reject();
       continue;
+    }
+    if (!candidate_jacobians_ok) {
+      // Ceres: the accepted point's Jacobians fail to evaluate -> FAILURE,
+      // and the parameters are left at their initial values.
+      copy_in(w.initial);
+      cost = sum.initial_cost;
+      sum.usable = false;
+      sum.message = "a Jacobian failed to evaluate at the accepted point";
+      break;
     }
     ++sum.successful;
     cost = new_cost;

@@ -17,10 +17,12 @@
 /// where H_mm^+ is H_mm^-1 by Cholesky when H_mm is well conditioned, else the
 /// pseudo-inverse from an eigen-decomposition that drops
 /// eigenvalues below `eigen_threshold * max eigenvalue` (default 1e-14: the blocks mix units, so information spans many decades) (robust to rank
-/// deficiency, e.g. an unobservable yaw). H* = V S V^T is factored again
-/// (same threshold) into the linearised prior
-///   r(x_k) = sqrt(S) V^T dx + sqrt(S)^+ V^T b*,   dx = Minus(x_k, x_k0),
-/// whose cost 0.5 |r|^2 equals, up to a constant, the quadratic model
+/// deficiency, e.g. an unobservable yaw). H* is factored again into the
+/// linearised prior r(x_k) = A dx + r0, dx = Minus(x_k, x_k0), with
+/// A^T A = H* and A^T r0 = b*: by Cholesky H* = L L^T (A = L^T,
+/// r0 = L^-1 b*) when it is well conditioned, else by H* = V S V^T with the
+/// same threshold (A = sqrt(S) V^T, r0 = sqrt(S)^+ V^T b*); both on the
+/// Jacobi-scaled matrix. Its cost 0.5 |r|^2 equals, up to a constant, the quadratic model
 /// 0.5 dx^T H* dx + b*^T dx of what was marginalised (Sibley et al. 2010,
 /// "Sliding window filter with application to planetary landing"; Leutenegger
 /// et al. 2015, OKVIS, sec. 3.4). The linearisation point x_k0 is frozen:
@@ -57,9 +59,9 @@ struct LinearizedPrior {
   std::vector<const ceres::Manifold*> manifolds;
   /// Linearisation point x_k0 of each block (ambient values).
   std::vector<std::vector<double>> linearization_points;
-  /// sqrt(S) V^T: rank x (sum of tangent sizes).
+  /// A (L^T or sqrt(S) V^T, see above): rank x (sum of tangent sizes).
   Eigen::MatrixXd sqrt_information;
-  /// sqrt(S)^+ V^T b*: rank.
+  /// r0 (L^-1 b* or sqrt(S)^+ V^T b*): rank.
   Eigen::VectorXd residual0;
   /// H* and b* themselves (tangent space), for inspection and tests.
   Eigen::MatrixXd information;

@@ -30,7 +30,11 @@
 /// 2, 4, 8, ... after rejected ones; the function, gradient and parameter
 /// tolerances, iteration and wall-time limits with Ceres' meanings. So the
 /// window reaches the same iterates as it did under ceres::Solve, up to
-/// rounding (tests/estimator/schur_solver_test.cc compares both).
+/// rounding (tests/estimator/schur_solver_test.cc compares both). One
+/// difference in the work, not the steps: a candidate is evaluated once,
+/// with its Jacobians (Ceres evaluates its cost, then, once accepted, its
+/// Jacobians), into a second buffer, so an accepted step costs one
+/// evaluation and a rejected one leaves the current linearisation intact.
 ///
 /// Jacobians are taken in the blocks' tangent spaces (ambient Jacobian times
 /// Manifold::PlusJacobian, or directly from a TangentCostFunction); robust losses get Ceres' Triggs correction
