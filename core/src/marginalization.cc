@@ -40,6 +40,16 @@ Eigen::MatrixXd PseudoInverseSymmetric(const Eigen::MatrixXd& A, double rel_thre
   return es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
 }
 
+namespace {
+// A Cholesky factorisation that succeeded with its smallest pivot of L above
+// eigen_threshold^(1/4) times the largest (on a Jacobi-scaled matrix).
+bool WellConditioned(const Eigen::LLT<Eigen::MatrixXd>& llt, double eigen_threshold) {
+  if (llt.info() != Eigen::Success) return false;
+  const Eigen::VectorXd piv = llt.matrixLLT().diagonal();
+  return piv.minCoeff() > std::sqrt(std::sqrt(eigen_threshold)) * piv.maxCoeff();
+}
+}  // namespace
+
 void Marginalizer::SetManifold(double* block, const ceres::Manifold* manifold) {
   BlockInfo& b = info_[block];
   b.manifold = manifold;
@@ -186,11 +196,9 @@ bool Marginalizer::Marginalize(LinearizedPrior* prior, std::string* error) const
     }
     // Tangent Jacobians straight from the factor where it gives them
     // (TangentCostFunction), else ambient ones mapped through PlusJacobian.
-    const auto* tangent_cost = dynamic_cast<const TangentCostFunction*>(res.cost);
-    for (size_t k = 0; tangent_cost && k < res.blocks.size(); ++k) {
-      const BlockInfo& bi = info_.at(res.blocks[k]);
-      if (!bi.constant && !tangent_cost->TangentSpaceOf(static_cast<int>(k), bi.manifold)) tangent_cost = nullptr;
-    }
+    const TangentCostFunction* tangent_cost = TangentRoute(
+        res.cost, static_cast<int>(res.blocks.size()), [&](int k) { return !info_.at(res.blocks[k]).constant; },
+        [&](int k) { return info_.at(res.blocks[k]).manifold; });
     size_t total = 0;
     for (size_t k = 0; k < sizes.size(); ++k) total += static_cast<size_t>(nr) * sizes[k];
     if (amb.size() < total) amb.resize(total);
@@ -279,12 +287,7 @@ bool Marginalizer::Marginalize(LinearizedPrior* prior, std::string* error) const
   Eigen::MatrixXd Hs_sc;
   Eigen::VectorXd gs_sc;
   Eigen::LLT<Eigen::MatrixXd> llt(Hsc.topLeftCorner(m, m));
-  bool use_llt = m > 0 && llt.info() == Eigen::Success;
-  if (use_llt) {
-    const Eigen::VectorXd piv = llt.matrixLLT().diagonal();
-    use_llt = piv.minCoeff() > std::sqrt(std::sqrt(options_.eigen_threshold)) * piv.maxCoeff();
-  }
-  if (use_llt) {
+  if (m > 0 && WellConditioned(llt, options_.eigen_threshold)) {
     Hs_sc = Hsc.bottomRightCorner(k, k);
     gs_sc = gsc.tail(k);
     // Nothing kept (k = 0): an empty prior. Eigen's triangular solve with an
@@ -332,12 +335,7 @@ bool Marginalizer::Marginalize(LinearizedPrior* prior, std::string* error) const
   // the threshold". Otherwise the eigen decomposition, keeping the
   // eigenvalues above the threshold.
   Eigen::LLT<Eigen::MatrixXd> llt_s(Hs_sc);
-  bool chol = llt_s.info() == Eigen::Success;
-  if (chol) {
-    const Eigen::VectorXd piv = llt_s.matrixLLT().diagonal();
-    chol = piv.minCoeff() > std::sqrt(std::sqrt(options_.eigen_threshold)) * piv.maxCoeff();
-  }
-  if (chol) {
+  if (WellConditioned(llt_s, options_.eigen_threshold)) {
     prior->sqrt_information = Eigen::MatrixXd(llt_s.matrixU()) * dk_inv.asDiagonal();
     prior->residual0 = llt_s.matrixL().solve(gs_sc);
     if (prior->sqrt_information.allFinite() && prior->residual0.allFinite()) return true;

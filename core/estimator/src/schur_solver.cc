@@ -98,14 +98,9 @@ bool SchurSolver::FromProblem(const ceres::Problem& problem, const std::function
     r.loss = problem.GetLossFunctionForResidualBlock(ids[i]);
     r.rows = r.cost->num_residuals();
     r.blocks = rblocks[i];
-    if (const auto* tc = dynamic_cast<const TangentCostFunction*>(r.cost)) {
-      bool all = true;
-      for (size_t k = 0; k < r.blocks.size(); ++k) {
-        const Block& b = blocks_[r.blocks[k]];
-        all = all && (b.constant || tc->TangentSpaceOf(static_cast<int>(k), b.manifold));
-      }
-      if (all) r.tangent_cost = tc;
-    }
+    r.tangent_cost = TangentRoute(
+        r.cost, static_cast<int>(r.blocks.size()), [&](int k) { return !blocks_[r.blocks[k]].constant; },
+        [&](int k) { return blocks_[r.blocks[k]].manifold; });
     for (int bi : r.blocks) {
       const Block& b = blocks_[bi];
       if (b.constant) continue;
@@ -229,13 +224,13 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
   thread_local Workspace w;
   SchurSolverSummary sum;
   double cost = 0.0;
-  if (!CostWith(&cost, &w.params, &w.rscratch)) {
-    sum.message = "the initial values cannot be evaluated";
-    return sum;
-  }
-  sum.initial_cost = sum.final_cost = cost;
-  sum.usable = true;
   if (residuals_.empty() || (dense_cols_ == 0 && points_.empty())) {
+    if (!CostWith(&cost, &w.params, &w.rscratch)) {
+      sum.message = "the initial values cannot be evaluated";
+      return sum;
+    }
+    sum.initial_cost = sum.final_cost = cost;
+    sum.usable = true;
     sum.converged = true;
     sum.message = "nothing to optimise";
     return sum;
@@ -600,12 +595,16 @@ SchurSolverSummary SchurSolver::Solve(const SchurSolverOptions& o) const {
 
   // The starting cost, as Ceres takes it, from the evaluation with Jacobians.
   bool jacobians_ok = true;
-  if (!evaluate(jac_cur, res_cur, &cost, &jacobians_ok) || !jacobians_ok) {
+  if (!evaluate(jac_cur, res_cur, &cost, &jacobians_ok)) {
+    sum.message = "the initial values cannot be evaluated";
+    return sum;
+  }
+  if (!jacobians_ok) {
     sum.message = "a residual or Jacobian failed to evaluate";
-    sum.usable = false;
     return sum;
   }
   sum.initial_cost = sum.final_cost = cost;
+  sum.usable = true;
   accumulate();
   copy_out(&w.saved);
   copy_out(&w.initial);

@@ -14,6 +14,7 @@
 /// Ceres itself does not know this interface: under ceres::Solve the factor
 /// is evaluated through CostFunction::Evaluate as usual.
 
+#include <ceres/cost_function.h>
 #include <ceres/manifold.h>
 
 namespace avslam {
@@ -34,5 +35,17 @@ class TangentCostFunction {
   /// coordinates): a solver may then reuse J^T J between linearisations.
   virtual bool ConstantTangentJacobians() const { return false; }
 };
+
+/// `cost` as a TangentCostFunction if it is one and, for every block i with
+/// variable(i), TangentSpaceOf(i, manifold(i)) holds; else nullptr (the
+/// caller then maps ambient Jacobians through PlusJacobian).
+template <typename Variable, typename ManifoldOf>
+const TangentCostFunction* TangentRoute(const ceres::CostFunction* cost, int num_blocks, Variable variable,
+                                        ManifoldOf manifold) {
+  const auto* tc = dynamic_cast<const TangentCostFunction*>(cost);
+  for (int i = 0; tc && i < num_blocks; ++i)
+    if (variable(i) && !tc->TangentSpaceOf(i, manifold(i))) tc = nullptr;
+  return tc;
+}
 
 }  // namespace avslam
