@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> grades = {"ideal", "oxts", "real", "raw"};
   double duration = 0.0;
   std::string config_file, json_file = "imu_mode_harness.json";
-  bool recording_noise = false;  // --imu-noise recording: the simulated grade's own noise
+  bool recording_noise = true;  // --imu-noise recording (default): the simulated grade's own noise
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {

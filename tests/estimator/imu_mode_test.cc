@@ -53,18 +53,21 @@ TEST(ImuMode, TenHertzImuKeepsTheModeFromTheStart) {
   EXPECT_LT(rmse, 1.0);
 }
 
-// Nearly noise-free IMU (densities 1e-3 of the defaults, true bias known):
-// the non-holonomic factors (mounting estimated) must not pull the window off
-// what plain IMU links give. (The fixed factors of the previous round drifted
-// 80x more than integration on KITTI 04 with an ideal IMU.) The remaining
-// error of both (~0.1 m rms over 10 s, ~100 m) is the sample-and-hold
-// integration of 100 Hz samples on this curving drive.
+// Nearly noise-free IMU (densities 1e-3 of the defaults, true bias known,
+// the estimator told that noise): the non-holonomic factors (mounting
+// estimated) must not pull the window off what plain IMU links give. (The
+// fixed factors of the previous round drifted 80x more than integration on
+// KITTI 04 with an ideal IMU.) Told the config's MEMS-grade noise instead,
+// a converged window lets the biases absorb the integration's model error
+// (0.27 m rms over 10 s); the earlier 0.1 m came from a trust region too
+// small for the biases to move (solver.initial_trust_region_radius 1e4).
 double NoiseFreeRmse(bool nonholonomic, double* final_err) {
   SimDriveOptions o;
   o.duration_s = 10.0;
   NearlyNoiseFree(&o);
   SimDrive sim(o);
   Config c = ImuConfig();
+  c.noise.imu = o.imu_noise;  // told the IMU's noise
   if (!nonholonomic) c.noise.nonholonomic_lateral_sigma = 1e4;  // weightless
   Estimator est(c, sim.calib);
   est.SetInitialState(sim.TrueState(0.0), true);
@@ -78,7 +81,8 @@ TEST(ImuMode, NoiseFreeImuWithNonHolonomicStaysOnIntegration) {
   const double nh = NoiseFreeRmse(true, &final_nh), plain = NoiseFreeRmse(false, &final_plain);
   std::cout << "imu noise-free: rmse " << nh << " m (final " << final_nh << ") with non-holonomic, " << plain
             << " m (final " << final_plain << ") without\n";
-  EXPECT_LT(plain, 0.15);
+  // Measured 4.1e-4 m both, over ~100 m.
+  EXPECT_LT(plain, 0.01);
   EXPECT_LT(nh, 1.5 * plain);
   EXPECT_LT(final_nh, 1.5 * final_plain);
 }
@@ -162,6 +166,7 @@ double InstantSamplesRmse(const std::string& model) {
   SimDrive sim(o);
   for (ImuSample& s : sim.imu) s = sim.traj.IdealImu(NsToSec(s.t_ns), o.bias);  // the value at t_k
   Config c = ImuConfig();
+  c.noise.imu = o.imu_noise;  // told the IMU's noise
   c.noise.imu_sample_model = model;
   c.noise.nonholonomic_lateral_sigma = 1e4;  // plain IMU links
   Estimator est(c, sim.calib);
@@ -173,9 +178,10 @@ double InstantSamplesRmse(const std::string& model) {
 TEST(ImuMode, InstantSampleModelRemovesTheHalfSampleDelay) {
   const double held = InstantSamplesRmse("held"), instant = InstantSamplesRmse("instant");
   std::cout << "10 Hz instantaneous samples: rmse held " << held << " m, instant " << instant << " m over 10 s\n";
-  // Measured 0.173 m held, 0.093 m instant (the rest: the linear
-  // interpolation of a curving drive's rates at 10 Hz).
-  EXPECT_LT(instant, 0.65 * held);
+  // Measured 0.255 m held, 0.0014 m instant, the estimator told the
+  // IMU's noise (with the config's MEMS noise and the old 1e4 trust
+  // region: 0.173 and 0.093 m).
+  EXPECT_LT(instant, 0.1 * held);
 }
 
 }  // namespace

@@ -112,6 +112,12 @@ double MaxAbsDiff(const std::vector<double>& a, const std::vector<double>& b) {
   return m;
 }
 
+// Final costs agree to 1e-8 relative, plus the rounding of the first
+// step's residuals: with the default trust region (1e8) one step takes the
+// cost from 2.4e8 to 3.9e4, and the two solvers' linear algebra then differs
+// by ~1e-11 of the initial cost (3e-3 of 3.9e4).
+double CostTolerance(const WindowSolveResult& r) { return 1e-8 * r.final_cost + 1e-10 * r.initial_cost; }
+
 TEST(SchurSolver, SameIteratesAsCeresOnAViWindow) {
   for (const int it : {1, 2, 3, 8, 100}) {
     const Solved ours = SolveWith("schur", it), ceres = SolveWith("ceres", it);
@@ -120,7 +126,7 @@ TEST(SchurSolver, SameIteratesAsCeresOnAViWindow) {
     EXPECT_TRUE(ours.result.usable);
     EXPECT_EQ(ours.result.iterations, ceres.result.iterations) << it;
     EXPECT_NEAR(ours.result.initial_cost, ceres.result.initial_cost, 1e-9 * ceres.result.initial_cost);
-    EXPECT_NEAR(ours.result.final_cost, ceres.result.final_cost, 1e-8 * ceres.result.final_cost) << it;
+    EXPECT_NEAR(ours.result.final_cost, ceres.result.final_cost, CostTolerance(ceres.result)) << it;
     EXPECT_LT(ours.result.final_cost, 0.5 * ours.result.initial_cost) << it;  // the solve did work
     EXPECT_LT(MaxAbsDiff(ours.values, ceres.values), 1e-7) << it;
     std::cout << it << " iterations (" << ours.result.iterations << " taken): cost " << ours.result.initial_cost
@@ -138,7 +144,7 @@ TEST(SchurSolver, SameIteratesAsCeresWithAMarginalizationPrior) {
     ASSERT_TRUE(ours.result.schur);
     EXPECT_TRUE(ours.result.usable);
     EXPECT_EQ(ours.result.iterations, ceres.result.iterations) << it;
-    EXPECT_NEAR(ours.result.final_cost, ceres.result.final_cost, 1e-8 * ceres.result.final_cost) << it;
+    EXPECT_NEAR(ours.result.final_cost, ceres.result.final_cost, CostTolerance(ceres.result)) << it;
     EXPECT_LT(ours.result.final_cost, 0.5 * ours.result.initial_cost) << it;
     EXPECT_LT(MaxAbsDiff(ours.values, ceres.values), 1e-7) << it;
   }

@@ -55,18 +55,22 @@ if [ -d "$data/kitti_odometry/poses" ] && [ -d "$data/kitti_raw" ]; then
   check "bench too short" 0 "$avslam" bench --sequences 04 --runs imu --duration 0.5 --no-table2 --quiet --json "$tmp/s.json"
   expect_text "bench too short" "| 04 | n/a (< 100 m) |"
   json_check "bench too short json" "$tmp/s.json" "j['table1'][0]['segments'] == 0 and 't_err_pct' not in j['table1'][0]"
-  json_check "bench imu_noise default" "$tmp/s.json" "j['imu_noise'] == 'config'"
+  json_check "bench imu_noise default" "$tmp/s.json" "j['imu_noise'] == 'recording'"
+  check "bench --imu-noise config" 0 "$avslam" bench --sequences 04 --runs imu --duration 0.5 --no-table2 --quiet \
+    --imu-noise config --json "$tmp/r.json"
+  json_check "bench --imu-noise config json" "$tmp/r.json" "j['imu_noise'] == 'config'"
   check "bench --imu-noise recording" 0 "$avslam" bench --sequences 04 --runs imu --duration 0.5 --no-table2 --quiet \
     --imu-noise recording --json "$tmp/r.json"
   expect_text "bench --imu-noise recording" "told the simulated IMU's grade"
   json_check "bench --imu-noise recording json" "$tmp/r.json" "j['imu_noise'] == 'recording'"
   # --config reaches every run: imu mode told a 1 % wrong gravity drifts
-  # (0.1 m/s^2 over 5 s; aligned ATE 0.15 m against 0.029 m with the
-  # default 8 window iterations).
-  check "bench imu 5 s" 0 "$avslam" bench --sequences 04 --runs imu --duration 5 --no-table2 --quiet --json "$tmp/g0.json"
+  # (0.1 m/s^2 over 5 s; with the config's IMU noise, aligned ATE 0.25 m
+  # against 0.032 m).
+  check "bench imu 5 s" 0 "$avslam" bench --sequences 04 --runs imu --duration 5 --no-table2 --quiet --imu-noise config \
+    --json "$tmp/g0.json"
   echo '{"noise": {"gravity": 9.71}}' > "$tmp/gravity.json"
   check "bench --config" 0 "$avslam" bench --sequences 04 --runs imu --duration 5 --no-table2 --config "$tmp/gravity.json" \
-    --json "$tmp/g1.json"
+    --imu-noise config --json "$tmp/g1.json"
   expect_text "bench --config" "Configuration: $tmp/gravity.json."
   json_check "bench --config json" "$tmp/g1.json" "j['config'].endswith('gravity.json')"
   json_check "bench --config applied" "$tmp/g1.json" \

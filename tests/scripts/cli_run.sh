@@ -26,10 +26,10 @@ check "run demo" 0 "$avslam" run --duration 30 --camera-outage 12-18 --depth tru
 expect_text "run demo" "vi -> imu"
 expect_text "run demo" "imu -> vi"
 expect_text "run demo" "KITTI devkit: t_err"
-expect_text "run demo" "IMU noise: config"
+expect_text "run demo" "IMU noise: simulated oxts grade"
 # --quiet: the outage's health warnings are not printed either.
 if grep -q "warning" "$tmp/out"; then echo "FAIL run demo --quiet printed warnings"; fail=1; fi
-json_check "run demo imu_noise" "$tmp/demo/t_summary.json" "j['imu_noise'] == 'config'"
+json_check "run demo imu_noise" "$tmp/demo/t_summary.json" "j['imu_noise'] == 'simulated oxts grade'"
 check "run bad --imu-noise" 2 "$avslam" run --imu-noise datasheet --out "$tmp/x.txt"
 expect_text "run bad --imu-noise" "--imu-noise must be recording or config"
 for f in t.txt t_tum.txt t_gt_kitti.txt t_summary.json t_trajectory.png t_error.png t_modes.png; do
@@ -54,8 +54,11 @@ if "$avslam" simulate --route city --route-duration 30 --seed 3 --out "$tmp/rec"
     check "run --dataset --mode $m" 0 "$avslam" run --dataset "$tmp/rec" --mode $m --quiet --format tum --out "$tmp/rec_$m.txt"
     [ -s "$tmp/rec_${m}_kitti.txt" ] || { echo "FAIL run --dataset $m: no KITTI file"; fail=1; }
   done
-  # The folder's sim.json declares the IMU; --imu-noise recording uses it.
-  json_check "run --dataset imu_noise" "$tmp/rec_imu_summary.json" "j['imu_noise'] == 'config'"
+  # The folder's sim.json declares the IMU; the default (--imu-noise
+  # recording) uses it, --imu-noise config does not.
+  json_check "run --dataset imu_noise" "$tmp/rec_imu_summary.json" "j['imu_noise'] == 'simulated oxts grade'"
+  check "run --dataset --imu-noise config" 0 "$avslam" run --dataset "$tmp/rec" --mode imu --imu-noise config --quiet --out "$tmp/rec_cfg.txt"
+  json_check "run --dataset --imu-noise config" "$tmp/rec_cfg_summary.json" "j['imu_noise'] == 'config'"
   check "run --dataset --depth truth" 2 "$avslam" run --dataset "$tmp/rec" --mode rgbd --depth truth --quiet --out "$tmp/rec_t.txt"
   expect_text "run --dataset --depth truth" "--depth truth applies to simulated runs only"
   check "run --dataset --imu-noise recording" 0 "$avslam" run --dataset "$tmp/rec" --mode imu --imu-noise recording --quiet --out "$tmp/rec_sim.txt"

@@ -53,7 +53,7 @@ int RunBenchCmd(const std::vector<std::string>& argv) {
   if (depth != "lidar" && depth != "truth") throw UsageError("bench: --depth must be lidar or truth");
   o.depth = depth == "lidar" ? avslam::DepthSource::kLidar : avslam::DepthSource::kTruth;
   if (args.Has("no-table2")) o.table2 = false;
-  const std::string imu_noise = args.Get("imu-noise", "config");
+  const std::string imu_noise = args.Get("imu-noise", "recording");
   if (imu_noise != "config" && imu_noise != "recording")
     throw avslam::cli::UsageError("bench: --imu-noise must be config or recording");
   o.imu_noise_from_recording = imu_noise == "recording";
@@ -119,8 +119,8 @@ const avslam::cli::Registrar kRegistrar({
     "  --no-table2      skip Table 2\n"
     "  --config FILE    every run starts from this estimator configuration (avslam run\n"
     "                   --config; each run then sets its mode and initialiser)\n"
-    "  --imu-noise N    config (default) | recording: the estimator is told the simulated\n"
-    "                   IMU's grade (avslam run --imu-noise)\n"
+    "  --imu-noise N    recording (default): the estimator is told the simulated IMU's\n"
+    "                   grade (avslam run --imu-noise) | config: the config's IMU noise\n"
     "  --json FILE      every figure as JSON;  --markdown FILE  the tables (both\n"
     "                   rewritten after every finished run: a stopped bench leaves\n"
     "                   the runs so far)\n"

@@ -34,7 +34,7 @@ int RunRun(const std::vector<std::string>& argv) {
   if (frontend != "features" && frontend != "images") throw UsageError("run: --frontend must be features or images");
   const std::string depth = args.Get("depth", "lidar");
   if (depth != "lidar" && depth != "truth") throw UsageError("run: --depth must be lidar or truth");
-  const std::string imu_noise = args.Get("imu-noise", "config");
+  const std::string imu_noise = args.Get("imu-noise", "recording");
   if (imu_noise != "recording" && imu_noise != "config")
     throw UsageError("run: --imu-noise must be recording or config");
   const bool quiet = args.Has("quiet");
@@ -147,9 +147,10 @@ const avslam::cli::Registrar kRegistrar({
     "  --depth D         simulated runs: lidar (scans + association, default) | truth\n"
     "  --camera-outage   simulated runs: no camera from A to B seconds\n"
     "  --duration S      simulated length (demo: 120 s; sequences: whole)\n"
-    "  --imu-noise N     config (default): the config's IMU noise | recording: a\n"
-    "                    simulated recording's own IMU grade (densities, turn-on\n"
-    "                    bias spread, instantaneous samples) replaces it\n"
+    "  --imu-noise N     recording (default): a recording that declares its IMU\n"
+    "                    (a simulated grade: densities, turn-on bias spread,\n"
+    "                    instantaneous samples) gets that noise; the others, and\n"
+    "                    config, use the config's IMU noise\n"
     "  --lenient         skip bad records of the recording (counted)\n"
     "  --quiet           no progress, no warnings on stderr\n"
     "\n"

@@ -1162,6 +1162,13 @@ class EstimatorImpl {
       return;
     }
     init_method_ = seed.method;
+    // The bias prior keeps its mean (the oldest window keyframe's bias
+    // before the seed): the seed's biases come from the window's own poses
+    // and samples, which stay in the window as factors, so a prior at the
+    // seed would count them twice, and with a navigation-grade turn-on sigma
+    // (oxts: 10 deg/h) it would pin the seed's error (about 5e-4 rad/s from
+    // 2 s of visual rotations) for the whole run.
+    const ImuBias bias_prior_mean = graph_.keyframes[win_begin_]->State().bias;
     // Rotate every keyframe (window and history) into W; landmarks are host-relative.
     const Eigen::Matrix3d R = seed.R_W_V;
     for (auto& k : graph_.keyframes) {
@@ -1189,12 +1196,18 @@ class EstimatorImpl {
       }
     }
     // The old prior was in V: replace it by a prior on the oldest window keyframe.
-    ResetPriorToOldest(/*loose_velocity=*/true);
+    // Its roll and pitch get the initialiser's own sigma (at least the
+    // initial one): the window's IMU factors observe the tilt, and a prior
+    // at the seed with the initial 0.001 rad would keep a baseline's tilt
+    // error (zero roll/pitch: the road's grade) against navigation-grade
+    // accelerometers.
+    ResetPriorToOldest(/*loose_velocity=*/true, &bias_prior_mean, std::max(seed.roll_sigma, seed.pitch_sigma));
     gravity_init_ = true;
-    pending_reason_ = "gravity initialised by " + seed.method + " (roll " + Fmt(seed.roll * 180 / M_PI) +
-                      " deg, pitch " + Fmt(seed.pitch * 180 / M_PI) + " deg)";
-    AVSLAM_LOG(kInfo) << "gravity initialised by " << seed.method << ": roll " << Fmt(seed.roll * 180 / M_PI)
-                      << " deg, pitch " << Fmt(seed.pitch * 180 / M_PI) << " deg";
+    const double kDeg = 180.0 / M_PI;
+    const std::string rp = "roll " + Fmt(seed.roll * kDeg) + " +- " + Fmt(seed.roll_sigma * kDeg, 3) + " deg, pitch " +
+                           Fmt(seed.pitch * kDeg) + " +- " + Fmt(seed.pitch_sigma * kDeg, 3) + " deg";
+    pending_reason_ = "gravity initialised by " + seed.method + " (" + rp + ")";
+    AVSLAM_LOG(kInfo) << "gravity initialised by " << seed.method << ": " << rp;
     UpdateMode();
   }
 
@@ -1211,11 +1224,16 @@ class EstimatorImpl {
     }
   }
 
-  void ResetPriorToOldest(bool loose_velocity) {
+  // A prior on the oldest window keyframe at its current state, with the
+  // initial sigmas (bias_mean: the biases' prior mean, if not that state's;
+  // tilt_sigma: a wider sigma on the rotation's body x and y axes, which are
+  // roll and pitch for a near-level vehicle whatever its yaw).
+  void ResetPriorToOldest(bool loose_velocity, const ImuBias* bias_mean = nullptr, double tilt_sigma = 0.0) {
     marg_prior_.reset();
     GraphKeyframe* k = graph_.keyframes[win_begin_].get();
     StatePrior prior;
     prior.value = k->State();
+    if (bias_mean != nullptr) prior.value.bias = *bias_mean;
     const NoiseConfig& nz = cfg_.noise;
     for (int i = 0; i < 3; ++i) {
       prior.sigmas[i] = nz.initial_rotation_sigma_rad;
@@ -1224,6 +1242,7 @@ class EstimatorImpl {
       prior.sigmas[9 + i] = nz.initial_gyro_bias_sigma;
       prior.sigmas[12 + i] = nz.initial_accel_bias_sigma;
     }
+    for (int i = 0; i < 2; ++i) prior.sigmas[i] = std::max(prior.sigmas[i], tilt_sigma);
     for (size_t i = win_begin_ + 1; i < graph_.keyframes.size(); ++i) graph_.keyframes[i]->prior.reset();
     k->prior = prior;
   }

@@ -1,5 +1,8 @@
 #include "gravity_seed.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "avslam/core/error.h"
 
 namespace avslam {
@@ -30,6 +33,8 @@ bool SeedGravity(const Config& config, const std::vector<TimedPose>& body_poses,
   seed->R_W_V = r.R_W_V;
   seed->roll = r.roll;
   seed->pitch = r.pitch;
+  seed->roll_sigma = std::sqrt(std::max(0.0, r.rp_covariance(0, 0)));
+  seed->pitch_sigma = std::sqrt(std::max(0.0, r.rp_covariance(1, 1)));
   seed->has_gyro_bias = r.has_gyro_bias;
   seed->gyro_bias = r.gyro_bias;
   seed->has_accel_bias = r.has_accel_bias;

@@ -16,6 +16,7 @@ struct GravitySeed {
   std::string method;
   Eigen::Matrix3d R_W_V = Eigen::Matrix3d::Identity();
   double roll = 0.0, pitch = 0.0;  ///< of the first body frame, rad
+  double roll_sigma = 0.0, pitch_sigma = 0.0;  ///< the initialiser's reported 1-sigma, rad
   bool has_gyro_bias = false, has_accel_bias = false;
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero(), accel_bias = Eigen::Vector3d::Zero();
 };

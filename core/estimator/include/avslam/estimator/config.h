@@ -31,7 +31,7 @@ struct SolverConfig {
   double function_tolerance = 1e-6;
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;
-  double initial_trust_region_radius = 1e4;
+  double initial_trust_region_radius = 1e8;
   /// Batch smoother: linear solver and iteration limit.
   std::string batch_linear_solver = "SPARSE_SCHUR";
   int batch_max_iterations = 50;

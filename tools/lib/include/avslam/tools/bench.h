@@ -36,8 +36,8 @@ struct BenchOptions {
   std::string data_dir;     ///< empty = FindDataDir()
   unsigned seed = 1;
   /// The estimator is told the simulated IMU's grade
-  /// (RunOptions::imu_noise_from_recording); imu_real declares none.
-  bool imu_noise_from_recording = false;
+  /// (RunOptions::imu_noise_from_recording, the default); imu_real declares none.
+  bool imu_noise_from_recording = true;
   /// Every run starts from this configuration (avslam bench --config), then
   /// takes its mode and initialiser; the bench's solver.max_time_s = 1 s
   /// still applies (the iteration limit, not the clock, ends each solve).

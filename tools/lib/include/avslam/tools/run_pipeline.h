@@ -110,10 +110,10 @@ struct RunOptions {
   }();
   /// Use the IMU noise the recording declares (RunInput::imu_spec) instead
   /// of the config's: the estimator is told the truth about a simulated IMU
-  /// (`avslam run --imu-noise recording`). Off by default: the figures of
-  /// docs/bench.md are with the config's noise (docs/estimator.md, "IMU
-  /// noise from the recording", for what it changes).
-  bool imu_noise_from_recording = false;
+  /// (`avslam run --imu-noise recording`, the default; a recording that
+  /// declares none, such as a real one, keeps the config's noise;
+  /// docs/estimator.md, "IMU noise from the recording").
+  bool imu_noise_from_recording = true;
   /// Called every few frames with (frames done, total).
   std::function<void(size_t, size_t)> progress;
 };
