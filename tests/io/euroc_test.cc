@@ -87,6 +87,7 @@ TEST(Euroc, RecordingLoader) {
   AVSLAM_REQUIRE_DATA(dir, "euroc/V1_02_medium");
   const Recording rec = LoadRecording(dir);
   EXPECT_EQ(rec.imu.size(), 17100u);
+  EXPECT_TRUE(rec.imu_sample_model.empty());  // the format does not say
   EXPECT_EQ(rec.gt_states.size(), 16702u);
   EXPECT_TRUE(rec.gt_from_states_csv);
 }

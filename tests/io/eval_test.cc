@@ -184,6 +184,7 @@ TEST(Eval, OxtsPosesAgainstKittiGroundTruth) {
   AVSLAM_REQUIRE_DATA(data, "");
   AVSLAM_REQUIRE_DATA(poses, "kitti_odometry/poses/07.txt");
   const Recording rec = LoadKittiSequence(data, "07");
+  EXPECT_EQ(rec.imu_sample_model, "instant");
   std::vector<NavState> nav;
   for (const auto& s : rec.gt_states) nav.push_back(s.nav);
   MatchedTrajectories m;

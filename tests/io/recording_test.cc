@@ -87,6 +87,7 @@ TEST(Recording, LoadsEveryFile) {
   const Recording rec = LoadRecording(dir);
   EXPECT_EQ(rec.oxts.size(), 20u);
   EXPECT_EQ(rec.imu.size(), 20u);
+  EXPECT_EQ(rec.imu_sample_model, "instant");  // oxts/ packets are snapshots
   EXPECT_EQ(rec.camera.t_ns.size(), 20u);
   EXPECT_EQ(rec.camera.existing, 0u);
   EXPECT_EQ(rec.lidar.t_ns.size(), 20u);

@@ -63,6 +63,10 @@ if [ -d "$data/kitti_odometry/poses" ] && [ -d "$data/kitti_raw" ]; then
     --imu-noise recording --json "$tmp/r.json"
   expect_text "bench --imu-noise recording" "told the simulated IMU's grade"
   json_check "bench --imu-noise recording json" "$tmp/r.json" "j['imu_noise'] == 'recording'"
+  # vi_real: vi with AGI on the real OXTS IMU (camera and Lidar simulated).
+  check "bench vi_real" 0 "$avslam" bench --sequences 04 --runs vi_real --duration 20 --no-table2 --quiet --json "$tmp/vr.json"
+  json_check "bench vi_real json" "$tmp/vr.json" \
+    "j['table1'][0]['run'] == 'vi_real' and j['table1'][0]['ok'] and 0 < j['table1'][0]['t_err_pct'] < 5"
   # --config reaches every run: imu mode told a 1 % wrong gravity drifts
   # (0.1 m/s^2 over 5 s; with the config's IMU noise, aligned ATE 0.25 m
   # against 0.032 m).

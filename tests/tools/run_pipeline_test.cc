@@ -3,6 +3,7 @@
 // instantaneous samples, when RunOptions::imu_noise_from_recording is set.
 #include <gtest/gtest.h>
 
+#include "avslam/core/error.h"
 #include "avslam/tools/run_pipeline.h"
 #include "avslam/tools/sim/simulator.h"
 #include "support/data.h"
@@ -98,6 +99,33 @@ TEST(RunPipeline, ImuModeUsesTheRecordingsImuNoise) {
   EXPECT_LT(told.kitti.t_err_pct, 5.0);
   EXPECT_LT(told.ate.translation_m.rmse, 12.0);
   EXPECT_LT(told.kitti.t_err_pct, 0.85 * config.kitti.t_err_pct);
+}
+
+// A recording that declares only what its samples are (KITTI's OXTS
+// packets: instantaneous) keeps the config's noise and takes that sample
+// model: on 10 Hz instantaneous samples of a curving drive, holding each
+// sample for the next interval delays it by half a sample.
+TEST(RunPipeline, RecordingsSampleModelWithTheConfigsNoise) {
+  RunInput in = InputFromSimulation(Drive(), DepthSource::kTruth);
+  EXPECT_EQ(in.imu_sample_model, "instant");
+  in.imu_spec.reset();  // as a real recording: no declared noise
+  std::vector<ImuSample> ten_hz;
+  for (size_t i = 0; i < in.imu.size(); i += 10) ten_hz.push_back(in.imu[i]);
+  in.imu = ten_hz;
+  RunOptions ro;
+  ro.config.mode = "imu";
+  ro.config.solver.max_time_s = 10.0;  // iteration-limited
+  const RunResult told = RunOnInput(in, ro);
+  ro.imu_noise_from_recording = false;
+  const RunResult config = RunOnInput(in, ro);
+  EXPECT_EQ(told.imu_noise_source, "config, instant samples (the recording's)");
+  EXPECT_EQ(config.imu_noise_source, "config");
+  ASSERT_GT(told.kitti.count, 0u);
+  std::cerr << "10 Hz: t_err instant " << told.kitti.t_err_pct << " %, held " << config.kitti.t_err_pct << " %\n";
+  EXPECT_LT(told.kitti.t_err_pct, 0.5 * config.kitti.t_err_pct);  // measured 1.9 % against 31 %
+  in.imu_sample_model = "sideways";
+  ro.imu_noise_from_recording = true;
+  EXPECT_THROW(RunOnInput(in, ro), Error);  // validated like a config
 }
 
 // auto mode on the first 30 s of simulated KITTI 08: the camera is usable

@@ -45,7 +45,7 @@ double PaperFigure(const std::string& seq, const std::string& run) {
   if (run == "imu" || run == "imu_real") return p.imu;
   if (run == "rgbd") return p.rgbd;
   if (run == "vi:zero") return p.vi_zero;
-  if (run == "vi:agi") return p.vi_agi;
+  if (run == "vi:agi" || run == "vi_real") return p.vi_agi;
   if (run == "vi:vins") return p.vi_vins;
   return std::nan("");
 }
@@ -80,6 +80,9 @@ BenchRow RunOne(RunInput input, const std::string& seq, const std::string& run, 
   } else if (run.rfind("vi:", 0) == 0) {
     ro.config.mode = "vi";
     ro.config.initializer = run.substr(3);
+  } else if (run == "vi_real") {
+    ro.config.mode = "vi";
+    ro.config.initializer = "agi";
   } else {
     ro.config.mode = "auto";
   }
@@ -218,14 +221,14 @@ BenchReport RunBench(const BenchOptions& options) {
       if (si >= options.sequences.size()) return;
       const std::string seq = options.sequences[si];
       std::unique_ptr<sim::SimRecording> sim_oxts, sim_real;
-      DepthCache depth_cache;  // of sim_oxts (imu_real runs use no depths)
+      DepthCache depth_cache;  // of sim_oxts (vi_real, the one camera run on sim_real, computes its own)
       std::string sim_error;
       for (size_t j = 0; j < jobs.size(); ++j) {
         if (jobs[j].seq != seq) continue;
         const std::string& run = jobs[j].run;
         BenchRow row;
         try {
-          const bool real = run == "imu_real";
+          const bool real = run == "imu_real" || run == "vi_real";
           auto& rec = real ? sim_real : sim_oxts;
           double sim_cpu_s = 0.0;
           if (!rec) {
@@ -303,9 +306,10 @@ std::string BenchMarkdown(const BenchReport& rep) {
   o << "oxts IMU grade, 1 px pixel noise, 2 % outliers, Lidar depths from simulated scans";
   if (rep.options.duration_s > 0) o << ", first " << std::setprecision(0) << rep.options.duration_s << " s";
   o << ". `paper` = the AV-SLAM paper's figure on real KITTI (its mean over the sequences with our figure). "
-       "imu_real = the real OXTS IMU (10 Hz). "
+       "imu_real, vi_real = imu mode and vi (agi) with the real OXTS IMU (10 Hz), camera and Lidar simulated. "
     << (rep.options.imu_noise_from_recording
-            ? "The estimator is told the simulated IMU's grade (--imu-noise recording; imu_real: the config's). "
+            ? "The estimator is told the simulated IMU's grade (--imu-noise recording; imu_real, vi_real: the config's "
+              "noise, instantaneous samples). "
             : "")
     << (rep.options.config_file.empty() ? "" : "Configuration: " + rep.options.config_file + ". ")
     << "n/a = not run (yet).\n\n";

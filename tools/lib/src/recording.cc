@@ -306,6 +306,7 @@ Recording LoadRecording(const std::string& dir_in, const ReadOptions& options) {
   if (Exists(gt / "poses_tum.txt")) rec.gt_poses_tum = ReadTumTrajectory((gt / "poses_tum.txt").string(), options, &r);
 
   if (Exists(dir / "sim.json")) rec.imu_spec = ReadSimImuSpec((dir / "sim.json").string());
+  if (has_oxts) rec.imu_sample_model = "instant";
 
   if (!has_oxts && rec.camera.t_ns.empty() && rec.lidar.t_ns.empty())
     throw InputError(dir_in, 0, "", "no recognised sensor data (oxts/, image_00/, velodyne_points/ or mav0/)");
@@ -330,6 +331,7 @@ Recording LoadKittiSequence(const std::string& data_dir, const std::string& sequ
   ReadReport& r = rec.report;
   rec.oxts = ReadKittiOxts((raw / "oxts").string(), options, &r, drive->first_frame, drive->last_frame);
   rec.imu = OxtsToImu(rec.oxts);
+  rec.imu_sample_model = "instant";
   for (const auto& s : OxtsToNavStates(rec.oxts)) {
     FullState f;
     f.nav = s;

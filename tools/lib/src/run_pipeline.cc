@@ -50,6 +50,9 @@ RunInput InputFromSimulation(const sim::SimRecording& rec, DepthSource depth, do
   in.name = rec.options.source == sim::SimOptions::Source::kSequence ? "seq " + rec.options.sequence : "sim route";
   in.calib = rec.calibration;
   in.imu = rec.imu;
+  // The simulator samples its spline at each stamp, and --imu real copies
+  // KITTI's OXTS packets, which are instantaneous too.
+  in.imu_sample_model = "instant";
   if (rec.options.imu == sim::ImuGrade::kOxts || rec.options.imu == sim::ImuGrade::kMems) {
     // The simulator samples its spline at each stamp (instantaneous values)
     // with this grade's noise and turn-on biases.
@@ -159,6 +162,7 @@ RunInput InputFromRecording(const Recording& rec, bool use_images) {
   in.calib = rec.calib;
   in.imu = rec.imu;
   in.imu_spec = rec.imu_spec;
+  in.imu_sample_model = rec.imu_sample_model;
   if (use_images) {
     if (rec.camera.existing == 0) throw InputError(rec.dir + "/image_00", 0, "", "no images for --frontend images");
     for (TimeNs t : rec.camera.t_ns) {
@@ -248,6 +252,10 @@ RunResult RunOnInput(const RunInput& in, const RunOptions& options) {
   if (options.imu_noise_from_recording && in.imu_spec) {
     ApplyRecordingImuSpec(*in.imu_spec, &config);
     res.imu_noise_source = in.imu_spec->source;
+  } else if (options.imu_noise_from_recording && !in.imu_sample_model.empty()) {
+    config.noise.imu_sample_model = in.imu_sample_model;
+    config.noise.Validate().ThrowIfError();
+    res.imu_noise_source = "config, " + in.imu_sample_model + " samples (the recording's)";
   }
   if (options.batch) config.window.keep_history = true;  // SmoothBatch needs every keyframe
   Estimator est(config, in.calib);

@@ -358,6 +358,11 @@ struct Recording {
   /// The IMU the recording declares (a simulated recording's sim.json with a
   /// noisy grade); none for real recordings and the ideal/real grades.
   std::optional<RecordingImuSpec> imu_spec;
+  /// What an IMU sample stands for, when the format says
+  /// (NoiseConfig::imu_sample_model): "instant" for oxts/ packets, which are
+  /// snapshots of the OXTS unit's output (and the simulator's samples of
+  /// its trajectory); empty = not known (EuRoC).
+  std::string imu_sample_model;
   ReadReport report;     ///< all files merged
 
   /// Reads Velodyne scan i (lidar.files[i]) in L.

@@ -70,6 +70,11 @@ struct RunInput {
   /// the config's). RunOnInput uses it instead of the config's IMU noise
   /// when RunOptions::imu_noise_from_recording is set.
   std::optional<RecordingImuSpec> imu_spec;
+  /// What a sample stands for, when the recording says so without declaring
+  /// a whole IMU model (Recording::imu_sample_model: KITTI's OXTS packets,
+  /// "instant"). RunOnInput uses it with the config's noise when
+  /// RunOptions::imu_noise_from_recording is set and imu_spec is empty.
+  std::string imu_sample_model;
 };
 
 /// Where Lidar depths come from for simulated recordings.
