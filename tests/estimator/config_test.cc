@@ -201,6 +201,19 @@ TEST(Config, ViTrueNoiseFileLoads) {
   EXPECT_EQ(c.noise.nonholonomic_lateral_accel_gain, 0.3);
 }
 
+// docs/kitti_oxts_10hz.json: ten times the config's white-noise densities
+// for KITTI's 10 Hz OXTS packets (docs/bench.md, the real-IMU runs); the
+// random walks stay the config's.
+TEST(Config, KittiOxtsTenHertzFileLoads) {
+  const Config c = LoadConfig(std::string(AVSLAM_SOURCE_DIR) + "/docs/kitti_oxts_10hz.json");
+  EXPECT_TRUE(c.Validate().ok());
+  const Config d;
+  EXPECT_NEAR(c.noise.imu.gyro_noise_density, 10.0 * d.noise.imu.gyro_noise_density, 1e-12);
+  EXPECT_NEAR(c.noise.imu.accel_noise_density, 10.0 * d.noise.imu.accel_noise_density, 1e-12);
+  EXPECT_EQ(c.noise.imu.gyro_random_walk, d.noise.imu.gyro_random_walk);
+  EXPECT_EQ(c.noise.imu.accel_random_walk, d.noise.imu.accel_random_walk);
+}
+
 TEST(Config, LoadConfigReportsMissingFile) {
   EXPECT_THROW(LoadConfig("/nonexistent/avslam.json"), InputError);
 }
