@@ -48,7 +48,8 @@ TEST(ImuMode, TenHertzImuKeepsTheModeFromTheStart) {
   double final_err = 0.0;
   const double rmse = sim.RelativePositionRmse(est.Trajectory(), &final_err);
   std::cout << "imu 10 Hz: rmse " << rmse << " m, final " << final_err << " m over 10 s\n";
-  // Measured 0.49 m (held 10 Hz samples off the frame times); a stale
+  // Measured 0.21 m (0.49 m while frames between samples kept the
+  // keyframe's pose: held 10 Hz samples off the frame times); a stale
   // restart after a second at ~10 m/s costs metres.
   EXPECT_LT(rmse, 1.0);
 }
@@ -152,6 +153,53 @@ TEST(ImuMode, TenHertzImuAtRestGetsZeroVelocity) {
       EXPECT_GT(drift, 1.0);  // the check above can fail
     }
   }
+}
+
+// A 10 Hz IMU whose stamps jitter against the camera's (KITTI's OXTS against
+// the camera trigger): samples 4 ms before each trigger, every fifth 4 ms
+// after it, so that the frame before it follows a keyframe (at the sample)
+// and the next frame comes before any new sample. Each frame's pose is the
+// open interval carried to the frame time, so every frame moves with the
+// vehicle; such a frame used to keep the keyframe's pose (as the frame
+// before it did), and the one after jumped twice as far.
+TEST(ImuMode, FramesBetweenJitteredTenHertzSamplesMove) {
+  SimDriveOptions o;
+  o.duration_s = 10.0;
+  o.imu_rate_hz = 100.0;
+  NearlyNoiseFree(&o);
+  SimDrive sim(o);
+  std::vector<ImuSample> jittered;
+  int empty_intervals = 0;
+  for (int k = 0; k < 100; ++k) {
+    const TimeNs t = SecToNs(0.1 * k + (k % 5 == 0 ? 0.004 : -0.004));
+    if (t < 0) continue;
+    jittered.push_back(sim.traj.IdealImu(NsToSec(t), o.bias));
+    jittered.back().t_ns = t;
+    if (k % 5 == 0) ++empty_intervals;  // (0.1 (k - 1), 0.1 k] holds none
+  }
+  sim.imu = jittered;
+  Config c = ImuConfig();
+  c.noise.imu = o.imu_noise;
+  Estimator est(c, sim.calib);
+  est.SetInitialState(sim.TrueState(0.0), true);
+  sim.Run(&est);
+  const std::vector<TrajectoryPoint> traj = est.Trajectory();
+  ASSERT_GT(traj.size(), 90u);
+  double worst = 0.0;
+  int checked = 0;
+  for (size_t i = 1; i < traj.size(); ++i) {
+    if (traj[i - 1].t_ns <= jittered.front().t_ns) continue;  // before the first sample
+    const double step = (traj[i].T_W_B.translation() - traj[i - 1].T_W_B.translation()).norm();
+    const double truth = (sim.traj.State(NsToSec(traj[i].t_ns)).p_W - sim.traj.State(NsToSec(traj[i - 1].t_ns)).p_W).norm();
+    if (truth < 0.2) continue;
+    worst = std::max(worst, std::abs(step - truth) / truth);
+    ++checked;
+  }
+  std::cout << "jittered 10 Hz IMU: " << empty_intervals << " frames after a keyframe with no sample yet, worst frame step error "
+            << 100.0 * worst << " % over " << checked << " steps\n";
+  ASSERT_GT(checked, 80);
+  // Measured 1.0 % (100 % before: a frame at the keyframe's pose).
+  EXPECT_LT(worst, 0.2);
 }
 
 // Instantaneous samples (KITTI's OXTS, the simulator) at 10 Hz on a curving

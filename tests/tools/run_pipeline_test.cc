@@ -169,9 +169,10 @@ TEST(RunPipeline, ViReentersAfterTheRealImusGap) {
 }
 
 // imu mode, 1.5 s without IMU samples while the frames go on (RunOnInput
-// marks every frame's time): the gap is bridged once, from where the frames
-// stopped holding the last sample (not integrated a second time), and the
-// error stays near the run without the gap.
+// marks every frame's time): the gap is bridged once, from the last sample
+// (frames predict on a copy of the open interval, so nothing of the gap is
+// integrated a second time), and the error stays near the run without the
+// gap.
 TEST(RunPipeline, ImuModeBridgesAGapWhileFramesArrive) {
   RunInput in = InputFromSimulation(Drive(), DepthSource::kTruth);
   RunOptions ro;

@@ -39,9 +39,9 @@ int RunBenchCmd(const std::vector<std::string>& argv) {
       if (!x.empty()) o.runs.push_back(x);
     for (const std::string& r : o.runs)
       if (r != "imu" && r != "rgbd" && r != "vi:agi" && r != "vi:vins" && r != "vi:zero" && r != "auto_dropout" &&
-          r != "imu_real" && r != "vi_real")
+          r != "imu_real" && r != "imu_real_batch" && r != "vi_real")
         throw UsageError("bench: unknown run '" + r +
-                         "' (imu, rgbd, vi:agi, vi:vins, vi:zero, auto_dropout, imu_real, vi_real)");
+                         "' (imu, rgbd, vi:agi, vi:vins, vi:zero, auto_dropout, imu_real, imu_real_batch, vi_real)");
   }
   o.duration_s = args.GetDouble("duration", o.duration_s);
   o.dropout_s = args.GetDouble("dropout", o.dropout_s);
@@ -104,7 +104,7 @@ const avslam::cli::Registrar kRegistrar({
     "simulated scans), KITTI devkit t_err per sequence for imu, rgbd and vi with\n"
     "each initialiser (agi, vins, zero), with the paper's figures beside; a 20 s\n"
     "camera dropout in auto mode against the vi run; the real OXTS IMU in imu mode\n"
-    "(imu_real) and in vi mode with AGI (vi_real); run times. Table 2: roll/pitch initialisation error per sequence\n"
+    "(imu_real; imu_real_batch: then batch-smoothed over the drive) and in vi mode with AGI (vi_real); run times. Table 2: roll/pitch initialisation error per sequence\n"
     "and method (init-bench). Sequences run in parallel (--jobs, default: cores).\n"
     "Needs ../shared/data (or $AVSLAM_DATA).\n"
     "\n"
@@ -112,7 +112,7 @@ const avslam::cli::Registrar kRegistrar({
     "                   no Table 2 (CI)\n"
     "  --sequences L    comma list of 00-02, 04-10 (default all ten), run in this order\n"
     "  --runs L         comma list of imu, rgbd, vi:agi, vi:vins, vi:zero, auto_dropout,\n"
-    "                   imu_real, vi_real (default all eight)\n"
+    "                   imu_real, imu_real_batch, vi_real (default all nine)\n"
     "  --duration S     first S seconds of each sequence (default 0 = whole)\n"
     "  --dropout S      camera outage of auto_dropout, mid-sequence (default 20 s)\n"
     "  --jobs N         sequences in parallel (default 0 = one per core)\n"

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <optional>
 #include <sstream>
 
 #include "avslam/core/ceres_log.h"
@@ -328,6 +329,7 @@ class EstimatorImpl {
     }
     BatchSmoother smoother(cfg_, calib_);
     const BatchResult r = smoother.Smooth(&graph_);
+    AVSLAM_LOG(kInfo) << "batch smoothing of " << graph_.keyframes.size() << " keyframes: " << r.summary;
     return r.usable;
   }
 
@@ -532,9 +534,9 @@ class EstimatorImpl {
 
   // An IMU gap in `imu` mode (health.imu_bridge_max_gap_s) up to `next`:
   // the line between the last sample and `next`, in steps of the nominal
-  // period, with the gap densities. It starts where the frames during the
-  // gap stopped holding the last sample (IntegrateTo, at most ImuMaxGap()
-  // past it). Its steps do not count for the stationarity test.
+  // period, with the gap densities. It starts where the keyframes during
+  // the gap stopped holding the last sample (IntegrateTo, at most
+  // ImuMaxGap() past it). Its steps do not count for the stationarity test.
   void BridgeGap(const ImuSample& next) {
     const double gap = DtSec(last_imu_.t_ns, next.t_ns);
     AVSLAM_LOG(kWarning) << "IMU gap of " << Fmt(gap, 3) << " s at t = " << Fmt(NsToSec(next.t_ns), 3)
@@ -996,9 +998,19 @@ class EstimatorImpl {
     FullState cur = s;
     cur.nav.t_ns = t;
     Eigen::Isometry3d T_cv;
-    if (UsesImu(mode_) && have_imu_ && pim_open_ && pim_open_->Result().num_samples > 0) {
-      IntegrateTo(t);
-      cur.nav = pim_open_->Predict(s.nav, s.bias, GravityVector(cfg_.noise.gravity));
+    // A frame's pose is predicted on a copy of the open interval, carried
+    // to the frame time with the last sample held (at most ImuMaxGap() past
+    // it): the keyframe's own integration keeps its interpolated samples,
+    // and a frame whose interval holds no sample yet (a 10 Hz IMU whose
+    // stamps jitter against the camera's) does not keep the keyframe's pose.
+    std::optional<ImuPreintegration> to_frame;
+    if (UsesImu(mode_) && have_imu_ && last_imu_valid_ && pim_open_) {
+      to_frame.emplace(*pim_open_);
+      const TimeNs until = std::min(t, last_imu_.t_ns + SecToNs(ImuMaxGap()));
+      if (until > imu_time_) to_frame->Integrate(last_imu_.gyro, last_imu_.accel, DtSec(imu_time_, until));
+    }
+    if (to_frame && to_frame->Result().num_samples > 0) {
+      cur.nav = to_frame->Predict(s.nav, s.bias, GravityVector(cfg_.noise.gravity));
     } else if (mode_ == EstimatorMode::kNone && ConstantTwistPose(t, &T_cv)) {
       // No usable sensor (outage or recovery hold): predicted with the last
       // keyframes' twist, not held at the last keyframe.

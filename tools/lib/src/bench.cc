@@ -42,7 +42,7 @@ double PaperFigure(const std::string& seq, const std::string& run) {
   auto it = PaperTable().find(seq);
   if (it == PaperTable().end()) return std::nan("");
   const PaperRow& p = it->second;
-  if (run == "imu" || run == "imu_real") return p.imu;
+  if (run == "imu" || run == "imu_real" || run == "imu_real_batch") return p.imu;
   if (run == "rgbd") return p.rgbd;
   if (run == "vi:zero") return p.vi_zero;
   if (run == "vi:agi" || run == "vi_real") return p.vi_agi;
@@ -73,8 +73,11 @@ BenchRow RunOne(RunInput input, const std::string& seq, const std::string& run, 
   // Reproducible figures on a shared machine: the iteration limit, not the
   // wall clock, ends each window solve.
   ro.config.solver.max_time_s = 1.0;
-  if (run == "imu" || run == "imu_real") {
+  if (run == "imu" || run == "imu_real" || run == "imu_real_batch") {
     ro.config.mode = "imu";
+    // imu_real_batch: the sliding-window run, then the BatchSmoother over
+    // every keyframe of the drive (what `avslam run --batch` writes).
+    ro.batch = run == "imu_real_batch";
   } else if (run == "rgbd") {
     ro.config.mode = "rgbd";
   } else if (run.rfind("vi:", 0) == 0) {
@@ -228,7 +231,7 @@ BenchReport RunBench(const BenchOptions& options) {
         const std::string& run = jobs[j].run;
         BenchRow row;
         try {
-          const bool real = run == "imu_real" || run == "vi_real";
+          const bool real = run == "imu_real" || run == "imu_real_batch" || run == "vi_real";
           auto& rec = real ? sim_real : sim_oxts;
           double sim_cpu_s = 0.0;
           if (!rec) {
@@ -306,9 +309,10 @@ std::string BenchMarkdown(const BenchReport& rep) {
   o << "oxts IMU grade, 1 px pixel noise, 2 % outliers, Lidar depths from simulated scans";
   if (rep.options.duration_s > 0) o << ", first " << std::setprecision(0) << rep.options.duration_s << " s";
   o << ". `paper` = the AV-SLAM paper's figure on real KITTI (its mean over the sequences with our figure). "
-       "imu_real, vi_real = imu mode and vi (agi) with the real OXTS IMU (10 Hz), camera and Lidar simulated. "
+       "imu_real, vi_real = imu mode and vi (agi) with the real OXTS IMU (10 Hz), camera and Lidar simulated; "
+       "imu_real_batch = imu_real, then batch-smoothed over the whole drive. "
     << (rep.options.imu_noise_from_recording
-            ? "The estimator is told the simulated IMU's grade (--imu-noise recording; imu_real, vi_real: the config's "
+            ? "The estimator is told the simulated IMU's grade (--imu-noise recording; the real-IMU runs: the config's "
               "noise, instantaneous samples). "
             : "")
     << (rep.options.config_file.empty() ? "" : "Configuration: " + rep.options.config_file + ". ")

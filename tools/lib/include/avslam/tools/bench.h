@@ -25,9 +25,10 @@ struct BenchReport;
 struct BenchOptions {
   std::vector<std::string> sequences = {"00", "01", "02", "04", "05", "06", "07", "08", "09", "10"};
   /// Runs per sequence: "imu", "rgbd", "vi:agi", "vi:vins", "vi:zero",
-  /// "auto_dropout", "imu_real", "vi_real".
-  std::vector<std::string> runs = {"imu",          "rgbd",     "vi:agi", "vi:vins", "vi:zero",
-                                   "auto_dropout", "imu_real", "vi_real"};
+  /// "auto_dropout", "imu_real", "imu_real_batch" (imu_real, then the
+  /// BatchSmoother over the whole drive), "vi_real".
+  std::vector<std::string> runs = {"imu",          "rgbd",     "vi:agi",         "vi:vins", "vi:zero",
+                                   "auto_dropout", "imu_real", "imu_real_batch", "vi_real"};
   double duration_s = 0.0;  ///< 0 = whole sequence
   double dropout_s = 20.0;  ///< camera outage in the middle for auto_dropout
   int jobs = 0;             ///< 0 = hardware threads
