@@ -168,6 +168,33 @@ TEST(RunPipeline, ViReentersAfterTheRealImusGap) {
   EXPECT_LT(r.kitti.t_err_pct, 1.5);
 }
 
+// Batch smoothing of a real-OXTS imu run (semi-real 04, whole drive): the
+// non-holonomic factors of the batch take the mounting the window estimated.
+// With T_B_V as given, the OXTS's pitch against the direction of travel
+// held the speed down wherever the vertical row applied: t_err 4.92 %;
+// measured 1.42 % with the mounting (the window alone 1.12 %).
+TEST(RunPipeline, ImuBatchOnTheRealOxtsUsesTheWindowsMounting) {
+  AVSLAM_REQUIRE_DATA(poses, "kitti_odometry/poses/04.txt");
+  AVSLAM_REQUIRE_DATA(oxts, "kitti_raw/2011_09_30_drive_0016_sync/oxts");
+  sim::SimOptions so;
+  so.source = sim::SimOptions::Source::kSequence;
+  so.sequence = "04";
+  so.imu = sim::ImuGrade::kReal;
+  so.data_dir = poses.substr(0, poses.size() - std::string("/kitti_odometry/poses/04.txt").size());
+  const sim::SimRecording rec = sim::SimulateRecording(so);
+  RunInput in = InputFromSimulation(rec, DepthSource::kTruth);
+  in.depths = nullptr;  // imu mode
+  RunOptions ro;
+  ro.config.mode = "imu";
+  ro.config.solver.max_time_s = 10.0;  // iteration-limited
+  ro.batch = true;
+  const RunResult r = RunOnInput(in, ro);
+  ASSERT_TRUE(r.batch);
+  ASSERT_GT(r.kitti.count, 0u);
+  std::cerr << "04, real IMU, imu mode, batch: t_err " << r.kitti.t_err_pct << " %\n";
+  EXPECT_LT(r.kitti.t_err_pct, 2.5);
+}
+
 // imu mode, 1.5 s without IMU samples while the frames go on (RunOnInput
 // marks every frame's time): the gap is bridged once, from the last sample
 // (frames predict on a copy of the open interval, so nothing of the gap is

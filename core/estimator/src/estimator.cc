@@ -327,7 +327,17 @@ class EstimatorImpl {
       AVSLAM_LOG(kWarning) << "SmoothBatch needs window.keep_history (marginalised keyframes were dropped)";
       return false;
     }
-    BatchSmoother smoother(cfg_, calib_);
+    // The non-holonomic factors take the vehicle frame's mounting the window
+    // estimated (held: it is one block on every keyframe, which would end the
+    // chain structure). With T_B_V as given, KITTI's OXTS, pitched 0.4-0.8
+    // deg against the direction of travel, loses speed wherever the vertical
+    // row holds it.
+    Calibration calib = calib_;
+    if (const double* m = MountBlock()) {
+      calib.T_B_V.linear() = calib_.T_B_V.linear() * ExpSO3(Eigen::Vector3d(0.0, m[0], m[1]));
+      calib.T_B_V.translation() = calib_.T_B_V.translation() + Eigen::Vector3d(m[2], 0.0, 0.0);
+    }
+    BatchSmoother smoother(cfg_, calib);
     const BatchResult r = smoother.Smooth(&graph_);
     AVSLAM_LOG(kInfo) << "batch smoothing of " << graph_.keyframes.size() << " keyframes: " << r.summary;
     return r.usable;
