@@ -130,6 +130,21 @@ TEST(RunPipeline, RecordingsSampleModelWithTheConfigsNoise) {
   EXPECT_THROW(RunOnInput(in, ro), Error);  // validated like a config
 }
 
+// A semi-real recording of KITTI sequence `seq` (its real OXTS IMU, camera
+// and Lidar simulated, 1 px noise, 2 % outliers); `poses` is the path of its
+// poses file (the data folder is taken from it).
+sim::SimOptions RealImuSequence(const std::string& seq, const std::string& poses, double duration_s) {
+  sim::SimOptions so;
+  so.source = sim::SimOptions::Source::kSequence;
+  so.sequence = seq;
+  so.duration_s = duration_s;
+  so.imu = sim::ImuGrade::kReal;
+  so.pixel_noise_px = 1.0;
+  so.outlier_fraction = 0.02;
+  so.data_dir = poses.substr(0, poses.size() - std::string("/kitti_odometry/poses/" + seq + ".txt").size());
+  return so;
+}
+
 // vi on the real OXTS IMU of KITTI 00 (semi-real: camera and Lidar
 // simulated), first 50 s, with docs/kitti_oxts_10hz.json. At 36 s the stream
 // has a 1.6 s gap (packets KITTI filled in, left out): vi -> rgbd -> vi. The
@@ -140,15 +155,7 @@ TEST(RunPipeline, RecordingsSampleModelWithTheConfigsNoise) {
 TEST(RunPipeline, ViReentersAfterTheRealImusGap) {
   AVSLAM_REQUIRE_DATA(poses, "kitti_odometry/poses/00.txt");
   AVSLAM_REQUIRE_DATA(oxts, "kitti_raw/2011_10_03_drive_0027_sync/oxts");
-  sim::SimOptions so;
-  so.source = sim::SimOptions::Source::kSequence;
-  so.sequence = "00";
-  so.duration_s = 50.0;
-  so.imu = sim::ImuGrade::kReal;
-  so.pixel_noise_px = 1.0;
-  so.outlier_fraction = 0.02;
-  so.data_dir = poses.substr(0, poses.size() - std::string("/kitti_odometry/poses/00.txt").size());
-  const sim::SimRecording rec = sim::SimulateRecording(so);  // the input's depths refer to it
+  const sim::SimRecording rec = sim::SimulateRecording(RealImuSequence("00", poses, 50.0));  // the input's depths refer to it
   const RunInput in = InputFromSimulation(rec, DepthSource::kTruth);
   RunOptions ro;
   ro.config = LoadConfig(std::string(AVSLAM_SOURCE_DIR) + "/docs/kitti_oxts_10hz.json");
@@ -176,12 +183,7 @@ TEST(RunPipeline, ViReentersAfterTheRealImusGap) {
 TEST(RunPipeline, ImuBatchOnTheRealOxtsUsesTheWindowsMounting) {
   AVSLAM_REQUIRE_DATA(poses, "kitti_odometry/poses/04.txt");
   AVSLAM_REQUIRE_DATA(oxts, "kitti_raw/2011_09_30_drive_0016_sync/oxts");
-  sim::SimOptions so;
-  so.source = sim::SimOptions::Source::kSequence;
-  so.sequence = "04";
-  so.imu = sim::ImuGrade::kReal;
-  so.data_dir = poses.substr(0, poses.size() - std::string("/kitti_odometry/poses/04.txt").size());
-  const sim::SimRecording rec = sim::SimulateRecording(so);
+  const sim::SimRecording rec = sim::SimulateRecording(RealImuSequence("04", poses, 0.0));
   RunInput in = InputFromSimulation(rec, DepthSource::kTruth);
   in.depths = nullptr;  // imu mode
   RunOptions ro;
