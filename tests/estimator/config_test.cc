@@ -230,8 +230,8 @@ TEST(Config, KittiOxtsGyroFileLoads) {
 }
 
 // docs/kitti_oxts_batch.json: kitti_oxts_gyro.json's gyro bias plus
-// non-holonomic sigmas a third (lateral) and a tenth (vertical) of the
-// config's, for batch smoothing of the real OXTS in imu mode (docs/bench.md).
+// non-holonomic sigmas 0.3 of the config's (lateral and vertical), for
+// batch smoothing of the real OXTS in imu mode (docs/bench.md).
 TEST(Config, KittiOxtsBatchFileLoads) {
   const Config c = LoadConfig(std::string(AVSLAM_SOURCE_DIR) + "/docs/kitti_oxts_batch.json");
   EXPECT_TRUE(c.Validate().ok());
@@ -240,7 +240,7 @@ TEST(Config, KittiOxtsBatchFileLoads) {
   EXPECT_EQ(c.noise.initial_gyro_bias_sigma, g.noise.initial_gyro_bias_sigma);
   EXPECT_EQ(c.noise.imu.gyro_random_walk, g.noise.imu.gyro_random_walk);
   EXPECT_NEAR(c.noise.nonholonomic_lateral_sigma, 0.3 * d.noise.nonholonomic_lateral_sigma, 1e-12);
-  EXPECT_NEAR(c.noise.nonholonomic_vertical_sigma, 0.1 * d.noise.nonholonomic_vertical_sigma, 1e-12);
+  EXPECT_NEAR(c.noise.nonholonomic_vertical_sigma, 0.3 * d.noise.nonholonomic_vertical_sigma, 1e-12);
   EXPECT_EQ(c.noise.imu.accel_random_walk, d.noise.imu.accel_random_walk);
 }
 
