@@ -4,6 +4,7 @@
 
 #include "avslam/core/error.h"
 #include "avslam/core/json_util.h"
+#include "avslam/core/lie.h"
 
 namespace avslam {
 
@@ -66,6 +67,13 @@ ceres::CostFunction* NonHolonomicMountFactor::Create(const Eigen::Isometry3d& T_
                                                      double sigma_vertical_mps, const Eigen::Vector3d& omega_B) {
   return new ceres::AutoDiffCostFunction<NonHolonomicMountFactor, 2, 7, 3, 3>(
       new NonHolonomicMountFactor(T_B_V0, sigma_lateral_mps, sigma_vertical_mps, omega_B));
+}
+
+Eigen::Isometry3d NonHolonomicMountFactor::Mounted(const Eigen::Isometry3d& T_B_V0, const double* mount) {
+  Eigen::Isometry3d T = T_B_V0;
+  T.linear() = T_B_V0.linear() * ExpSO3(Eigen::Vector3d(0.0, mount[0], mount[1]));
+  T.translation() = T_B_V0.translation() + Eigen::Vector3d(mount[2], 0.0, 0.0);
+  return T;
 }
 
 }  // namespace avslam

@@ -102,6 +102,21 @@ TEST(NonHolonomicMount, ZeroAtTrueMountAndJacobians) {
     SCOPED_TRACE(t);
     AVSLAM_EXPECT_JACOBIANS_OK(*f, (std::vector<double*>{pose, s.v_W.data(), mount_zero}), m, 1e-7);
     AVSLAM_EXPECT_JACOBIANS_OK(*f, (std::vector<double*>{pose, s.v_W.data(), mount_true}), m, 1e-7);
+    // Mounted(): the fixed factor on the corrected T_B_V gives the same
+    // residual (a nominal T_B_V0 that is not the identity).
+    const Eigen::Isometry3d T0 = MakePose(ExpSO3(Vector3d(0.01, -0.02, 0.03)), Vector3d(0.2, -0.1, 0.3));
+    const double mount[3] = {0.004, -0.006, 0.3};
+    std::unique_ptr<ceres::CostFunction> fm(NonHolonomicMountFactor::Create(T0, 0.1, 0.1, omega));
+    std::unique_ptr<ceres::CostFunction> ff(
+        NonHolonomicFactor::Create(NonHolonomicMountFactor::Mounted(T0, mount), 0.1, 0.1, omega));
+    double rm[2], rf[2];
+    double const* pm[] = {pose, s.v_W.data(), mount};
+    double const* pf[] = {pose, s.v_W.data()};
+    ASSERT_TRUE(fm->Evaluate(pm, rm, nullptr));
+    ASSERT_TRUE(ff->Evaluate(pf, rf, nullptr));
+    EXPECT_NEAR(rm[0], rf[0], 1e-9);
+    EXPECT_NEAR(rm[1], rf[1], 1e-9);
+    EXPECT_GT(std::abs(rm[0]) + std::abs(rm[1]), 1e-3);  // a non-trivial residual
   }
   EXPECT_THROW(NonHolonomicMountFactor(T_B_V0, 0.0, 0.1, Vector3d::Zero()), ConfigError);
   EXPECT_THROW(NonHolonomicMountFactor(T_B_V0, 0.1, 0.1, Vector3d(NAN, 0, 0)), ConfigError);

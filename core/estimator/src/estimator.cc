@@ -21,6 +21,7 @@
 #include "avslam/estimator/batch_smoother.h"
 #include "avslam/estimator/factor_graph.h"
 #include "avslam/factors/imu_preintegration.h"
+#include "avslam/factors/nonholonomic_factor.h"
 #include "avslam/frontends/feature_tracker.h"
 #include "avslam/frontends/image.h"
 #include "factor_adapters.h"
@@ -333,10 +334,7 @@ class EstimatorImpl {
     // deg against the direction of travel, loses speed wherever the vertical
     // row holds it.
     Calibration calib = calib_;
-    if (const double* m = MountBlock()) {
-      calib.T_B_V.linear() = calib_.T_B_V.linear() * ExpSO3(Eigen::Vector3d(0.0, m[0], m[1]));
-      calib.T_B_V.translation() = calib_.T_B_V.translation() + Eigen::Vector3d(m[2], 0.0, 0.0);
-    }
+    if (const double* m = MountBlock()) calib.T_B_V = NonHolonomicMountFactor::Mounted(calib_.T_B_V, m);
     BatchSmoother smoother(cfg_, calib);
     const BatchResult r = smoother.Smooth(&graph_);
     AVSLAM_LOG(kInfo) << "batch smoothing of " << graph_.keyframes.size() << " keyframes: " << r.summary;

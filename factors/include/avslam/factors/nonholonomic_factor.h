@@ -106,6 +106,9 @@ class NonHolonomicMountFactor {
   /// AutoDiffCostFunction<NonHolonomicMountFactor, 2, 7, 3, 3>.
   static ceres::CostFunction* Create(const Eigen::Isometry3d& T_B_V0, double sigma_lateral_mps,
                                      double sigma_vertical_mps, const Eigen::Vector3d& omega_B);
+  /// T_B_V0 corrected by the mounting m (the formula above): with it, the
+  /// fixed NonHolonomicFactor gives this factor's residual at m.
+  static Eigen::Isometry3d Mounted(const Eigen::Isometry3d& T_B_V0, const double* mount);
 
  private:
   Eigen::Matrix3d R_V_B0_;
