@@ -523,7 +523,7 @@ class EstimatorImpl {
   void IntegrateTo(TimeNs t, const ImuSample* next = nullptr) {
     // Without the next sample the last one is held, but not across a gap:
     // that part is bridged (imu mode, BridgeGap) or the interval is dropped.
-    if (next == nullptr && have_imu_) t = std::min(t, last_imu_.t_ns + SecToNs(ImuMaxGap()));
+    if (next == nullptr && have_imu_) t = HeldUntil(t);
     if (!have_imu_ || !last_imu_valid_ || t <= imu_time_) return;
     const double dt = DtSec(imu_time_, t);
     Eigen::Vector3d gyro = last_imu_.gyro, accel = last_imu_.accel;
@@ -539,6 +539,9 @@ class EstimatorImpl {
     const TimeNs keep = SecToNs(cfg_.noise.stationary_window_s);
     while (!recent_.empty() && recent_.front().t_end_ns <= t - keep) recent_.pop_front();
   }
+
+  // How far the last sample is held towards t: not past ImuMaxGap() after it.
+  TimeNs HeldUntil(TimeNs t) const { return std::min(t, last_imu_.t_ns + SecToNs(ImuMaxGap())); }
 
   // An IMU gap in `imu` mode (health.imu_bridge_max_gap_s) up to `next`:
   // the line between the last sample and `next`, in steps of the nominal
@@ -1011,11 +1014,14 @@ class EstimatorImpl {
     // it): the keyframe's own integration keeps its interpolated samples,
     // and a frame whose interval holds no sample yet (a 10 Hz IMU whose
     // stamps jitter against the camera's) does not keep the keyframe's pose.
+    // After an invalid sample nothing is held (as IntegrateTo): the interval's
+    // samples so far still predict the frame.
     std::optional<ImuPreintegration> to_frame;
-    if (UsesImu(mode_) && have_imu_ && last_imu_valid_ && pim_open_) {
+    if (UsesImu(mode_) && have_imu_ && pim_open_) {
       to_frame.emplace(*pim_open_);
-      const TimeNs until = std::min(t, last_imu_.t_ns + SecToNs(ImuMaxGap()));
-      if (until > imu_time_) to_frame->Integrate(last_imu_.gyro, last_imu_.accel, DtSec(imu_time_, until));
+      const TimeNs until = HeldUntil(t);
+      if (last_imu_valid_ && until > imu_time_)
+        to_frame->Integrate(last_imu_.gyro, last_imu_.accel, DtSec(imu_time_, until));
     }
     if (to_frame && to_frame->Result().num_samples > 0) {
       cur.nav = to_frame->Predict(s.nav, s.bias, GravityVector(cfg_.noise.gravity));
