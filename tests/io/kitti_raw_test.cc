@@ -96,11 +96,12 @@ TEST(KittiRaw, FilledOxtsPacketsAreFound) {
   }
   const std::vector<OxtsPacket> recorded = p;
   EXPECT_EQ(CountFilledStretches(FilledOxtsPackets(recorded)).packets, 0);
-  auto fill = [&](size_t from, size_t to, size_t a, size_t b) {  // packets from..to on the line a -> b
+  // Packets from..to of `out` on the line between recorded packets a and b.
+  auto fill_in = [&](std::vector<OxtsPacket>* out, size_t from, size_t to, size_t a, size_t b) {
     for (size_t k = from; k <= to; ++k) {
       const double u = (static_cast<double>(k) - a) / (static_cast<double>(b) - a);
       auto lerp = [u](double x, double y) { return x + u * (y - x); };
-      OxtsPacket& q = p[k];
+      OxtsPacket& q = (*out)[k];
       const OxtsPacket &pa = recorded[a], &pb = recorded[b];
       q.ax = lerp(pa.ax, pb.ax), q.ay = lerp(pa.ay, pb.ay), q.az = lerp(pa.az, pb.az);
       q.wx = lerp(pa.wx, pb.wx), q.wy = lerp(pa.wy, pb.wy), q.wz = lerp(pa.wz, pb.wz);
@@ -108,6 +109,7 @@ TEST(KittiRaw, FilledOxtsPacketsAreFound) {
       q.vf = lerp(pa.vf, pb.vf), q.vl = lerp(pa.vl, pb.vl), q.vu = lerp(pa.vu, pb.vu);
     }
   };
+  auto fill = [&](size_t from, size_t to, size_t a, size_t b) { fill_in(&p, from, to, a, b); };
   fill(11, 24, 10, 25);  // a gap: 11..24 made up, 10 and 25 recorded
   fill(0, 2, 3, 6);      // extrapolated before the first recorded packet (3)
   const std::vector<bool> filled = FilledOxtsPackets(p);
@@ -127,10 +129,7 @@ TEST(KittiRaw, FilledOxtsPacketsAreFound) {
   EXPECT_FALSE(FilledOxtsPackets(p)[15]);
   // One filled packet next to the first recorded one does not take it along.
   std::vector<OxtsPacket> q = recorded;
-  q[1].ax = 0.5 * (q[0].ax + q[2].ax), q[1].ay = 0.5 * (q[0].ay + q[2].ay), q[1].az = 0.5 * (q[0].az + q[2].az);
-  q[1].wx = 0.5 * (q[0].wx + q[2].wx), q[1].wy = 0.5 * (q[0].wy + q[2].wy), q[1].wz = 0.5 * (q[0].wz + q[2].wz);
-  q[1].roll = 0.5 * (q[0].roll + q[2].roll), q[1].pitch = 0.5 * (q[0].pitch + q[2].pitch);
-  q[1].vf = 0.5 * (q[0].vf + q[2].vf), q[1].vl = 0.5 * (q[0].vl + q[2].vl), q[1].vu = 0.5 * (q[0].vu + q[2].vu);
+  fill_in(&q, 1, 1, 0, 2);
   const std::vector<bool> fq = FilledOxtsPackets(q);
   EXPECT_TRUE(fq[1]);
   EXPECT_FALSE(fq[0]);

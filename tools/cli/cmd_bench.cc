@@ -1,5 +1,6 @@
 // `avslam bench`: the AV-SLAM paper's tables reproduced end to end
 // (avslam/tools/bench.h), as Markdown on stdout and optionally JSON.
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -37,11 +38,13 @@ int RunBenchCmd(const std::vector<std::string>& argv) {
     std::string x;
     while (std::getline(ss, x, ','))
       if (!x.empty()) o.runs.push_back(x);
+    // Every run the bench knows is in its default list.
+    const std::vector<std::string> known = avslam::BenchOptions().runs;
+    std::string names;
+    for (const std::string& k : known) names += (names.empty() ? "" : ", ") + k;
     for (const std::string& r : o.runs)
-      if (r != "imu" && r != "rgbd" && r != "vi:agi" && r != "vi:vins" && r != "vi:zero" && r != "auto_dropout" &&
-          r != "imu_real" && r != "imu_real_batch" && r != "vi_real")
-        throw UsageError("bench: unknown run '" + r +
-                         "' (imu, rgbd, vi:agi, vi:vins, vi:zero, auto_dropout, imu_real, imu_real_batch, vi_real)");
+      if (std::find(known.begin(), known.end(), r) == known.end())
+        throw UsageError("bench: unknown run '" + r + "' (" + names + ")");
   }
   o.duration_s = args.GetDouble("duration", o.duration_s);
   o.dropout_s = args.GetDouble("dropout", o.dropout_s);

@@ -24,7 +24,8 @@ struct BenchReport;
 /// Options of the benchmark.
 struct BenchOptions {
   std::vector<std::string> sequences = {"00", "01", "02", "04", "05", "06", "07", "08", "09", "10"};
-  /// Runs per sequence: "imu", "rgbd", "vi:agi", "vi:vins", "vi:zero",
+  /// Runs per sequence (every run the bench knows; `avslam bench --runs`
+  /// accepts these): "imu", "rgbd", "vi:agi", "vi:vins", "vi:zero",
   /// "auto_dropout", "imu_real", "imu_real_batch" (imu_real, then the
   /// BatchSmoother over the whole drive), "vi_real".
   std::vector<std::string> runs = {"imu",          "rgbd",     "vi:agi",         "vi:vins", "vi:zero",
