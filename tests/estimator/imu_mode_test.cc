@@ -3,6 +3,9 @@
 // the non-holonomic factors (mounting estimated) reproduces the trajectory.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "avslam/estimator/estimator.h"
 #include "estimator/estimator_sim.h"
 
@@ -230,6 +233,109 @@ TEST(ImuMode, InstantSampleModelRemovesTheHalfSampleDelay) {
   // IMU's noise (with the config's MEMS noise and the old 1e4 trust
   // region: 0.173 and 0.093 m).
   EXPECT_LT(instant, 0.1 * held);
+}
+
+// A 1.6 s IMU gap in `imu` mode (KITTI filled 12 such gaps in the raw drives
+// of odometry 00-10, most in turns) in the middle of a turn at 8 m/s on level
+// ground, 10 Hz instantaneous samples without noise: the yaw rate rises as
+// sin^2 to 0.5 rad/s and falls back over 3.5 s (a 50 deg corner), and the
+// gap covers its peak. The
+// bridge's yaw rate follows the cubic through the samples around the gap with
+// the slopes on either side, and the frames that came during the gap are
+// predicted again on it (before: held at the last sample, then standing).
+struct LevelTurn {
+  double v = 8.0, A = 0.5, t1 = 3.0, D = 3.5;
+  double Omega(double t) const {
+    if (t < t1 || t > t1 + D) return 0.0;
+    const double s = std::sin(M_PI * (t - t1) / D);
+    return A * s * s;
+  }
+  double Yaw(double t) const {
+    const double u = std::clamp(t, t1, t1 + D) - t1;
+    return A * (0.5 * u - D * std::sin(2.0 * M_PI * u / D) / (4.0 * M_PI));
+  }
+  Eigen::Vector3d Position(double t) const {  // midpoint rule, 1 ms steps
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    const int n = static_cast<int>(std::ceil(t / 1e-3));
+    for (int i = 0; i < n; ++i) {
+      const double yaw = Yaw((i + 0.5) * t / n);
+      p += v * (t / n) * Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0.0);
+    }
+    return p;
+  }
+  Eigen::Isometry3d Pose(double t) const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(Yaw(t), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T.translation() = Position(t);
+    return T;
+  }
+  ImuSample Sample(double t, double gravity) const {
+    ImuSample s;
+    s.t_ns = SecToNs(t);
+    s.gyro = Eigen::Vector3d(0.0, 0.0, Omega(t));
+    s.accel = Eigen::Vector3d(0.0, v * Omega(t), gravity);  // centripetal, and the ground's push
+    return s;
+  }
+};
+
+TEST(ImuMode, BridgedGapFollowsTheYawRatesCurve) {
+  const LevelTurn turn;
+  Config c = ImuConfig();
+  c.noise.imu_sample_model = "instant";
+  c.noise.imu.gyro_noise_density *= 1e-3;
+  c.noise.imu.accel_noise_density *= 1e-3;
+  c.noise.imu.gyro_random_walk *= 1e-3;
+  c.noise.imu.accel_random_walk *= 1e-3;
+  Calibration calib;
+  const double t_a = 3.9, t_b = 5.5;  // the gap: samples at t_a and t_b, none between
+  Estimator est(c, calib);
+  FullState s0;
+  s0.nav.v_W = Eigen::Vector3d(turn.v, 0.0, 0.0);
+  est.SetInitialState(s0, true);
+  for (int k = 0; k <= 100; ++k) {
+    const double t = 0.1 * k;
+    if (t > t_a + 1e-6 && t < t_b - 1e-6) {
+      est.MarkFrameTime(SecToNs(t + 0.05));
+      continue;
+    }
+    est.AddImu(turn.Sample(t, c.noise.gravity));
+    est.MarkFrameTime(SecToNs(t + 0.05));
+  }
+  EXPECT_EQ(est.Stats().imu_gaps_bridged, 1);
+  // The line's heading error over the gap, and the trajectory's.
+  const double line = 0.5 * (turn.Omega(t_a) + turn.Omega(t_b)) * (t_b - t_a) - (turn.Yaw(t_b) - turn.Yaw(t_a));
+  const std::vector<TrajectoryPoint> traj = est.Trajectory();
+  const TrajectoryPoint* before = nullptr;
+  const TrajectoryPoint* after = nullptr;
+  for (const TrajectoryPoint& p : traj) {
+    const double t = NsToSec(p.t_ns);
+    if (t <= t_a) before = &p;
+    if (t >= t_b && !after) after = &p;
+  }
+  ASSERT_TRUE(before && after);
+  auto truth = [&](const TrajectoryPoint& p) { return turn.Pose(NsToSec(p.t_ns)); };
+  const Eigen::Isometry3d G0 = truth(*before), E0 = before->T_W_B;
+  const Eigen::Matrix3d dR =
+      (G0.inverse() * truth(*after)).linear().transpose() * (E0.inverse() * after->T_W_B).linear();
+  const double bridged = LogSO3(dR).norm();
+  double worst_frame = 0.0;
+  int in_gap = 0;
+  for (const TrajectoryPoint& p : traj) {
+    const double t = NsToSec(p.t_ns);
+    if (t <= t_a || t > t_b + 0.1) continue;  // and the frame that came before the sample after the gap
+    ++in_gap;
+    const Eigen::Vector3d e = (E0.inverse() * p.T_W_B).translation(), g = (G0.inverse() * truth(p)).translation();
+    worst_frame = std::max(worst_frame, (e - g).norm());
+  }
+  std::cout << "turn gap " << t_a << "-" << t_b << " s: heading error of the line " << line * 180.0 / M_PI
+            << " deg, of the bridge " << bridged * 180.0 / M_PI << " deg; worst of " << in_gap
+            << " frames in the gap " << worst_frame << " m\n";
+  // Measured: the line 12.7 deg off, the bridge 1.7 deg. The frames: 1.5 m
+  // (the accelerations follow the line, and no non-holonomic factor corrects
+  // a prediction); held at the last sample they would stand ~10 m behind.
+  ASSERT_GE(in_gap, 16);
+  EXPECT_LT(bridged, 0.25 * std::abs(line));
+  EXPECT_LT(worst_frame, 2.0);
 }
 
 }  // namespace

@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include "avslam/core/error.h"
+#include "avslam/core/lie.h"
 #include "avslam/estimator/config.h"
+#include "avslam/estimator/estimator.h"
+#include "avslam/tools/dataset.h"
 #include "avslam/tools/run_pipeline.h"
 #include "avslam/tools/sim/simulator.h"
 #include "avslam_build_paths.h"
@@ -195,6 +198,50 @@ TEST(RunPipeline, ImuBatchOnTheRealOxtsUsesTheWindowsMounting) {
   ASSERT_GT(r.kitti.count, 0u);
   std::cerr << "04, real IMU, imu mode, batch: t_err " << r.kitti.t_err_pct << " %\n";
   EXPECT_LT(r.kitti.t_err_pct, 2.5);
+}
+
+// KITTI 00's OXTS (raw drive 2011_10_03_0027) has a 1.66 s stretch of
+// packets KITTI filled in at 278.4-280.0 s, in a right turn whose yaw rate
+// peaks between the packets around it. imu mode from the OXTS state 2 s
+// before to 2 s after it: the heading change against the OXTS attitude. The
+// line between the two packets misses 12.6 deg of the turn (47.5 deg
+// integrated against 59.9); with the bridge's cubic yaw rate the heading is
+// off by 0.8 deg after the 5.8 s (a 91 deg turn).
+TEST(RunPipeline, ImuModeBridgesKittis00GapInATurn) {
+  AVSLAM_REQUIRE_DATA(dir, "kitti_raw/2011_10_03_drive_0027_sync");
+  const Recording rec = LoadRecording(dir);
+  const std::vector<bool> filled = FilledOxtsPackets(rec.oxts);
+  ASSERT_GT(rec.oxts.size(), 2730u);
+  const size_t k0 = 2686, k1 = 2702;  // the real packets around the fill
+  for (size_t k = k0 + 1; k < k1; ++k) ASSERT_TRUE(filled[k]) << k;
+  ASSERT_FALSE(filled[k0] || filled[k1]);
+  const std::vector<NavState> gt = OxtsToNavStates(rec.oxts);
+  const size_t a = k0 - 20, b = k1 + 20;
+  Config c;
+  c.mode = "imu";
+  c.noise.imu_sample_model = rec.imu_sample_model;
+  c.solver.max_time_s = 10.0;  // iteration-limited
+  Estimator est(c, rec.calib);
+  FullState s0;
+  s0.nav = gt[a];
+  est.SetInitialState(s0, true);
+  for (const ImuSample& s : rec.imu) {
+    if (s.t_ns < gt[a].t_ns) continue;
+    if (s.t_ns > gt[b].t_ns) break;
+    est.AddImu(s);
+    est.MarkFrameTime(s.t_ns + SecToNs(0.03));
+  }
+  EXPECT_EQ(est.Stats().imu_gaps_bridged, 1);
+  ASSERT_TRUE(est.Latest().valid);
+  const Eigen::Matrix3d truth = gt[a].R_W_B.transpose() * gt[b].R_W_B;
+  const Eigen::Matrix3d estimated = gt[a].R_W_B.transpose() * est.Latest().state.nav.R_W_B;
+  const double turn = RpyFromRotation(truth).z() * 180.0 / M_PI;
+  const double heading = WrapAngle(RpyFromRotation(estimated).z() - RpyFromRotation(truth).z()) * 180.0 / M_PI;
+  std::cerr << "00 at 278 s: turn " << turn << " deg over " << DtSec(gt[a].t_ns, gt[b].t_ns)
+            << " s, heading error " << heading << " deg at " << NsToSec(est.Latest().t_ns - gt[b].t_ns) << " s\n";
+  EXPECT_LT(std::abs(turn), 100.0);
+  EXPECT_GT(std::abs(turn), 50.0);
+  EXPECT_LT(std::abs(heading), 4.0);
 }
 
 // imu mode, 1.5 s without IMU samples while the frames go on (RunOnInput

@@ -147,9 +147,18 @@ class EstimatorImpl {
     const bool finite = s.gyro.allFinite() && s.accel.allFinite();
     const bool saturated = finite && (s.gyro.cwiseAbs().maxCoeff() >= cfg_.health.gyro_saturation ||
                                       s.accel.cwiseAbs().maxCoeff() >= cfg_.health.accel_saturation);
-    if (have_imu_ && s.t_ns <= last_imu_.t_ns)
+    const TimeNs newest = pending_bridge_ ? pending_bridge_->t_ns : last_imu_.t_ns;
+    if (have_imu_ && s.t_ns <= newest)
       throw InputError("imu", 0, "t_ns", "IMU timestamps must increase (" + std::to_string(s.t_ns) +
-                                             " after " + std::to_string(last_imu_.t_ns) + ")");
+                                             " after " + std::to_string(newest) + ")");
+    // A bridged gap waits for the sample after its end (the yaw rate's slope
+    // there, BridgeGap); an invalid sample or another gap leaves it without.
+    if (pending_bridge_) {
+      const ImuSample end = *pending_bridge_;
+      pending_bridge_.reset();
+      const bool slope = finite && !saturated && DtSec(end.t_ns, s.t_ns) <= ImuMaxGap();
+      FinishBridge(end, slope ? &s : nullptr);
+    }
     if (!finite || saturated) {
       ++stats_.imu_rejected;
       imu_health_.Bad(s.t_ns, finite ? "imu: saturated sample" : "imu: non-finite sample");
@@ -172,10 +181,15 @@ class EstimatorImpl {
     // sensor lost) is noticed here, before the sample counts as good, so that
     // the recovery hold applies to it as to any other outage.
     if (have_imu_ && imu_health_.ok && DtSec(imu_health_.last_good, s.t_ns) > ImuTimeout()) Advance(s.t_ns);
+    bool contiguous = false;  // integrated from last_imu_
     if (have_imu_) {
       const double gap = DtSec(last_imu_.t_ns, s.t_ns);
       if (gap > ImuMaxGap() && last_imu_valid_ && Bridging() && gap <= cfg_.health.imu_bridge_max_gap_s) {
-        BridgeGap(s);
+        pending_bridge_ = s;
+        bridge_kf_id_ = LastKf() ? LastKf()->id : -1;
+        imu_health_.Good(s.t_ns, cfg_.health.recovery_hold_s, "imu: samples are back");
+        stats_.total_time_s += Seconds(t0, Clock::now());
+        return;
       } else if (gap > ImuMaxGap() || !last_imu_valid_) {
         interval_clean_ = false;
         if (gap > ImuMaxGap()) {
@@ -184,25 +198,12 @@ class EstimatorImpl {
         imu_time_ = s.t_ns;
       } else {
         IntegrateTo(s.t_ns, &s);
+        contiguous = true;
       }
     } else {
       imu_time_ = s.t_ns;
     }
-    last_imu_ = s;
-    last_imu_valid_ = true;
-    have_imu_ = true;
-    imu_health_.Good(s.t_ns, cfg_.health.recovery_hold_s, "imu: samples are back");
-    imu_buffer_.push_back(s);
-    while (imu_buffer_.size() > 2 && DtSec(imu_buffer_.front().t_ns, s.t_ns) > 4.0 * cfg_.initializer_window_s + 5.0)
-      imu_buffer_.pop_front();
-    Advance(s.t_ns);
-    if (mode_ == EstimatorMode::kImu) {
-      if (graph_.keyframes.empty()) {
-        CreateFirstKeyframe(s.t_ns, nullptr);
-      } else if (DtSec(LastKf()->t_ns, s.t_ns) >= cfg_.window.imu_mode_keyframe_interval_s - 1e-9) {
-        CreateKeyframe(s.t_ns, nullptr);
-      }
-    }
+    AcceptImu(s, contiguous);
     stats_.total_time_s += Seconds(t0, Clock::now());
   }
 
@@ -543,28 +544,110 @@ class EstimatorImpl {
   // How far the last sample is held towards t: not past ImuMaxGap() after it.
   TimeNs HeldUntil(TimeNs t) const { return std::min(t, last_imu_.t_ns + SecToNs(ImuMaxGap())); }
 
-  // An IMU gap in `imu` mode (health.imu_bridge_max_gap_s) up to `next`:
-  // the line between the last sample and `next`, in steps of the nominal
-  // period, with the gap densities. It starts where the keyframes during
-  // the gap stopped holding the last sample (IntegrateTo, at most
-  // ImuMaxGap() past it). Its steps do not count for the stationarity test.
-  void BridgeGap(const ImuSample& next) {
+  // The bookkeeping of a sample that is in: it becomes the last, the IMU is
+  // healthy, and in `imu` mode it may make a keyframe. `contiguous`: it was
+  // integrated from the one before (whose slope BridgeGap may use).
+  void AcceptImu(const ImuSample& s, bool contiguous) {
+    prev_imu_valid_ = contiguous;
+    if (contiguous) prev_imu_ = last_imu_;
+    last_imu_ = s;
+    last_imu_valid_ = true;
+    have_imu_ = true;
+    imu_health_.Good(s.t_ns, cfg_.health.recovery_hold_s, "imu: samples are back");
+    imu_buffer_.push_back(s);
+    while (imu_buffer_.size() > 2 && DtSec(imu_buffer_.front().t_ns, s.t_ns) > 4.0 * cfg_.initializer_window_s + 5.0)
+      imu_buffer_.pop_front();
+    Advance(s.t_ns);
+    if (mode_ == EstimatorMode::kImu) {
+      if (graph_.keyframes.empty()) {
+        CreateFirstKeyframe(s.t_ns, nullptr);
+      } else if (DtSec(LastKf()->t_ns, s.t_ns) >= cfg_.window.imu_mode_keyframe_interval_s - 1e-9) {
+        CreateKeyframe(s.t_ns, nullptr);
+      }
+    }
+  }
+
+  // The sample `end` that closed a bridgeable gap, once the one after it is
+  // known (`after`, or null: an invalid sample or a gap came next). If the
+  // mode or the keyframe changed meanwhile, the gap is not bridged.
+  void FinishBridge(const ImuSample& end, const ImuSample* after) {
+    const long kf_id = LastKf() ? LastKf()->id : -1;
+    if (Bridging() && last_imu_valid_ && kf_id == bridge_kf_id_) {
+      BridgeGap(end, after);
+    } else {
+      interval_clean_ = false;
+      AVSLAM_LOG(kWarning) << "IMU gap of " << Fmt(DtSec(last_imu_.t_ns, end.t_ns), 3) << " s at t = "
+                           << Fmt(NsToSec(end.t_ns), 3);
+      imu_time_ = end.t_ns;
+    }
+    AcceptImu(end, false);
+  }
+
+  // An IMU gap in `imu` mode (health.imu_bridge_max_gap_s) up to `next`,
+  // with the gap densities, in steps of the nominal period. It starts where
+  // the keyframes during the gap stopped holding the last sample
+  // (IntegrateTo, at most ImuMaxGap() past it). Its steps do not count for
+  // the stationarity test. The accelerometer and the gyro's roll and pitch
+  // rates follow the line between the samples around the gap; the yaw rate
+  // (about the vehicle's up axis, Calibration::T_B_V) follows the cubic
+  // Hermite curve through them with the slopes of the sample pairs before
+  // and after the gap (`after`; the line's slope where a pair is missing).
+  // A car's yaw rate is smooth where its accelerations and roll and pitch
+  // rates are not: over the 12 gaps of 1.6-1.8 s that KITTI filled in its
+  // raw drives of odometry 00-10, the cubic's yaw change is off by 16.6 deg
+  // in sum against the line's 44.8; on all three rates it is worse than the
+  // line (75 deg of total rotation error against 60), and on the
+  // accelerations too (9.4 m/s of forward speed against 6.7).
+  void BridgeGap(const ImuSample& next, const ImuSample* after) {
     const double gap = DtSec(last_imu_.t_ns, next.t_ns);
     AVSLAM_LOG(kWarning) << "IMU gap of " << Fmt(gap, 3) << " s at t = " << Fmt(NsToSec(next.t_ns), 3)
                          << " bridged (imu mode)";
     ++stats_.imu_gaps_bridged;
+    const Eigen::Vector3d up = calib_.T_B_V.linear().col(2);
+    const double chord = up.dot(next.gyro - last_imu_.gyro) / gap;
+    const double m0 =
+        prev_imu_valid_ ? up.dot(last_imu_.gyro - prev_imu_.gyro) / DtSec(prev_imu_.t_ns, last_imu_.t_ns) : chord;
+    const double m1 = after ? up.dot(after->gyro - next.gyro) / DtSec(next.t_ns, after->t_ns) : chord;
     const TimeNs from = std::max(imu_time_, last_imu_.t_ns);
     const double span = DtSec(from, next.t_ns);
     const double period = imu_period_ > 0.0 ? imu_period_ : span;
     const int steps = std::max(1, static_cast<int>(std::ceil(span / period - 1e-6)));
     const double h = span / steps;
     const double u0 = DtSec(last_imu_.t_ns, from) / gap;
+    // Frames of the last keyframe that came during the gap (or after its end,
+    // while the bridge waited) were predicted holding the last sample for at
+    // most ImuMaxGap(): they are predicted again on the bridge.
+    GraphKeyframe* kf = LastKf();
+    auto frame = frames_.end();
+    while (kf && frame != frames_.begin() && std::prev(frame)->kf_id == kf->id && std::prev(frame)->t_ns > from)
+      --frame;
+    auto repredict = [&](const ImuPreintegration& pim) {
+      const FullState k = kf->State();
+      const NavState cur = pim.Predict(k.nav, k.bias, GravityVector(cfg_.noise.gravity));
+      frame->T_kf_B = k.nav.T_W_B().inverse() * cur.T_W_B();
+      frame->v_W = cur.v_W;
+      ++frame;
+    };
     for (int i = 0; i < steps; ++i) {
       const double u = u0 + (1.0 - u0) * (i + 0.5) / steps;
-      const Eigen::Vector3d gyro = last_imu_.gyro + u * (next.gyro - last_imu_.gyro);
+      // Hermite minus line: gap * (h10(u) (m0 - chord) + h11(u) (m1 - chord)).
+      const double h10 = u * (1.0 - u) * (1.0 - u), h11 = -u * u * (1.0 - u);
+      const Eigen::Vector3d gyro = last_imu_.gyro + u * (next.gyro - last_imu_.gyro) +
+                                   up * (gap * (h10 * (m0 - chord) + h11 * (m1 - chord)));
       const Eigen::Vector3d accel = last_imu_.accel + u * (next.accel - last_imu_.accel);
-      if (pim_open_) pim_open_->IntegrateGap(gyro, accel, h, cfg_.noise.imu_gap_gyro_density,
-                                             cfg_.noise.imu_gap_accel_density);
+      if (!pim_open_) continue;
+      const TimeNs step_end = i + 1 == steps ? next.t_ns : from + SecToNs((i + 1) * h);
+      for (; frame != frames_.end() && frame->t_ns <= step_end; ) {
+        ImuPreintegration to_frame = *pim_open_;
+        to_frame.Integrate(gyro, accel, h - DtSec(frame->t_ns, step_end));
+        repredict(to_frame);
+      }
+      pim_open_->IntegrateGap(gyro, accel, h, cfg_.noise.imu_gap_gyro_density, cfg_.noise.imu_gap_accel_density);
+    }
+    for (; pim_open_ && frame != frames_.end(); ) {
+      ImuPreintegration to_frame = *pim_open_;
+      to_frame.Integrate(next.gyro, next.accel, DtSec(next.t_ns, std::min(frame->t_ns, next.t_ns + SecToNs(ImuMaxGap()))));
+      repredict(to_frame);
     }
     imu_time_ = next.t_ns;
     recent_.clear();
@@ -1542,6 +1625,10 @@ class EstimatorImpl {
   const bool instant_samples_ = cfg_.noise.imu_sample_model == "instant";
   bool have_imu_ = false, last_imu_valid_ = false;
   ImuSample last_imu_;
+  bool prev_imu_valid_ = false;  ///< prev_imu_ is the sample integrated into last_imu_
+  ImuSample prev_imu_;
+  std::optional<ImuSample> pending_bridge_;  ///< a gap's end waiting for the sample after it
+  long bridge_kf_id_ = -1;                   ///< the last keyframe when it came
   TimeNs imu_time_ = 0;
   std::shared_ptr<ImuPreintegration> pim_open_;
   bool interval_clean_ = false;

@@ -112,7 +112,8 @@ struct NoiseConfig {
   std::string imu_sample_model = "held";
   /// White-noise densities (rad/s/sqrt(Hz), m/s^2/sqrt(Hz)) of an IMU gap
   /// bridged in `imu` mode (health.imu_bridge_max_gap_s): the motion there is
-  /// the line between the samples around the gap, and these cover its error.
+  /// the line between the samples around the gap (the yaw rate: the cubic
+  /// through them, Estimator BridgeGap), and these cover its error.
   /// Over KITTI's 1.6 s gaps: 0.013 rad and 0.38 m/s.
   double imu_gap_gyro_density = 0.01;
   double imu_gap_accel_density = 0.3;
