@@ -151,6 +151,10 @@ class Estimator {
   /// `skip_gravity_init`).
   void SetInitialState(const FullState& state, bool skip_gravity_init = false);
 
+  /// One IMU sample, in time order. In `imu` mode the sample that ends a
+  /// bridged gap (health.imu_bridge_max_gap_s) takes effect with the next
+  /// one (the bridge needs the yaw rate's slope after the gap): until then
+  /// Latest() and Trajectory() stop at the gap's start.
   void AddImu(const ImuSample& sample);
   /// Pre-tracked features of one camera frame (as the simulator or a front
   /// end gives them). An empty frame is a frame in which nothing was tracked.
