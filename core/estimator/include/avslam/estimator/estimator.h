@@ -154,7 +154,9 @@ class Estimator {
   /// One IMU sample, in time order. In `imu` mode the sample that ends a
   /// bridged gap (health.imu_bridge_max_gap_s) takes effect with the next
   /// one (the bridge needs the yaw rate's slope after the gap): until then
-  /// Latest() and Trajectory() stop at the gap's start.
+  /// Latest() is predicted from before the gap (the last sample held for at
+  /// most 2.5 sample periods), and the frames meanwhile are predicted again
+  /// once the bridge is in.
   void AddImu(const ImuSample& sample);
   /// Pre-tracked features of one camera frame (as the simulator or a front
   /// end gives them). An empty frame is a frame in which nothing was tracked.
