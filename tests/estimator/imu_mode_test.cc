@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
+#include "avslam/core/lie.h"
 #include "avslam/estimator/estimator.h"
 #include "estimator/estimator_sim.h"
 
@@ -336,6 +338,63 @@ TEST(ImuMode, BridgedGapFollowsTheYawRatesCurve) {
   ASSERT_GE(in_gap, 16);
   EXPECT_LT(bridged, 0.25 * std::abs(line));
   EXPECT_LT(worst_frame, 2.0);
+}
+
+// The sample after a bridged gap's end is invalid (NaN): the bridge goes in
+// with the line's slope at the gap's end (the cubic keeps the slope before
+// it), the invalid sample is rejected, and the run goes on in imu mode.
+// Same turn and gap as BridgedGapFollowsTheYawRatesCurve.
+TEST(ImuMode, InvalidSampleAfterABridgedGap) {
+  const LevelTurn turn;
+  Config c = ImuConfig();
+  c.noise.imu_sample_model = "instant";
+  c.noise.imu.gyro_noise_density *= 1e-3;  // told the samples are exact
+  c.noise.imu.accel_noise_density *= 1e-3;
+  c.noise.imu.gyro_random_walk *= 1e-3;
+  c.noise.imu.accel_random_walk *= 1e-3;
+  Calibration calib;
+  const double t_a = 3.9, t_b = 5.5;
+  Estimator est(c, calib);
+  FullState s0;
+  s0.nav.v_W = Eigen::Vector3d(turn.v, 0.0, 0.0);
+  est.SetInitialState(s0, true);
+  for (int k = 0; k <= 80; ++k) {
+    const double t = 0.1 * k;
+    if (t > t_a + 1e-6 && t < t_b - 1e-6) continue;
+    est.AddImu(turn.Sample(t, c.noise.gravity));
+    if (std::abs(t - t_b) < 1e-6) {
+      ImuSample bad = turn.Sample(t + 0.05, c.noise.gravity);
+      bad.gyro.z() = std::numeric_limits<double>::quiet_NaN();
+      est.AddImu(bad);
+    }
+    est.MarkFrameTime(SecToNs(t + 0.03));
+  }
+  EXPECT_EQ(est.Stats().imu_gaps_bridged, 1);
+  EXPECT_EQ(est.Stats().imu_rejected, 1);
+  EXPECT_EQ(est.mode(), EstimatorMode::kImu);
+  ASSERT_TRUE(est.Latest().valid);
+  EXPECT_GT(NsToSec(est.Latest().t_ns), 7.9);
+  // The heading change over the gap (frame before it to the first after it).
+  const double line = 0.5 * (turn.Omega(t_a) + turn.Omega(t_b)) * (t_b - t_a) - (turn.Yaw(t_b) - turn.Yaw(t_a));
+  const std::vector<TrajectoryPoint> traj = est.Trajectory();
+  const TrajectoryPoint* before = nullptr;
+  const TrajectoryPoint* after = nullptr;
+  for (const TrajectoryPoint& p : traj) {
+    if (NsToSec(p.t_ns) <= t_a) before = &p;
+    if (NsToSec(p.t_ns) >= t_b && !after) after = &p;
+  }
+  ASSERT_TRUE(before && after);
+  auto yaw = [](const TrajectoryPoint& p) { return RpyFromRotation(p.T_W_B.linear()).z(); };
+  const double err = WrapAngle(yaw(*after) - yaw(*before)) -
+                     (turn.Yaw(NsToSec(after->t_ns)) - turn.Yaw(NsToSec(before->t_ns)));
+  std::cout << "invalid sample after the gap: heading error over the gap " << err * 180.0 / M_PI
+            << " deg (the line " << line * 180.0 / M_PI << " deg)\n";
+  // The cubic with the slope before the gap and the line's after it:
+  // -7.55 deg computed, -7.4 measured (the line -12.7; both slopes -1.8, as
+  // in BridgedGapFollowsTheYawRatesCurve, would mean the NaN sample's slope
+  // was taken).
+  EXPECT_LT(std::abs(err), 0.7 * std::abs(line));
+  EXPECT_GT(std::abs(err), 0.3 * std::abs(line));
 }
 
 }  // namespace
