@@ -594,10 +594,10 @@ class EstimatorImpl {
   // and after the gap (`after`; the line's slope where a pair is missing).
   // A car's yaw rate is smooth where its accelerations and roll and pitch
   // rates are not: over the 12 gaps of 1.6-1.8 s that KITTI filled in its
-  // raw drives of odometry 00-10, the cubic's yaw change is off by 16.6 deg
-  // in sum against the line's 44.8; on all three rates it is worse than the
+  // raw drives of odometry 00-10, the cubic's yaw change is off by 13.5 deg
+  // in sum against the line's 42.0; on all three rates it is worse than the
   // line (75 deg of total rotation error against 60), and on the
-  // accelerations too (9.4 m/s of forward speed against 6.7).
+  // accelerations too (8.3 m/s of forward speed change against 5.7).
   void BridgeGap(const ImuSample& next, const ImuSample* after) {
     const double gap = DtSec(last_imu_.t_ns, next.t_ns);
     AVSLAM_LOG(kWarning) << "IMU gap of " << Fmt(gap, 3) << " s at t = " << Fmt(NsToSec(next.t_ns), 3)
