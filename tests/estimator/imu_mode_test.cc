@@ -29,12 +29,13 @@ Config ImuConfig() {
 }
 
 // Densities and random walks at 1e-3 of the defaults.
-void NearlyNoiseFree(SimDriveOptions* o) {
-  o->imu_noise.gyro_noise_density *= 1e-3;
-  o->imu_noise.accel_noise_density *= 1e-3;
-  o->imu_noise.gyro_random_walk *= 1e-3;
-  o->imu_noise.accel_random_walk *= 1e-3;
+void NearlyNoiseFree(ImuNoise* n) {
+  n->gyro_noise_density *= 1e-3;
+  n->accel_noise_density *= 1e-3;
+  n->gyro_random_walk *= 1e-3;
+  n->accel_random_walk *= 1e-3;
 }
+void NearlyNoiseFree(SimDriveOptions* o) { NearlyNoiseFree(&o->imu_noise); }
 
 // The first interval of a 10 Hz stream (0.1 s) used to exceed the IMU
 // timeout before the period was known: imu -> none -> imu in the first
@@ -278,42 +279,52 @@ struct LevelTurn {
     s.accel = Eigen::Vector3d(0.0, v * Omega(t), gravity);  // centripetal, and the ground's push
     return s;
   }
+  // The gap: samples at t_a and t_b, none between.
+  static constexpr double t_a = 3.9, t_b = 5.5;
+  static bool InGap(double t) { return t > t_a + 1e-6 && t < t_b - 1e-6; }
+  // The line's heading error over the gap.
+  double LineError() const { return 0.5 * (Omega(t_a) + Omega(t_b)) * (t_b - t_a) - (Yaw(t_b) - Yaw(t_a)); }
+  // imu mode, instantaneous samples, told they are (nearly) exact.
+  static Config EstimatorConfig() {
+    Config c = ImuConfig();
+    c.noise.imu_sample_model = "instant";
+    NearlyNoiseFree(&c.noise.imu);
+    return c;
+  }
+  FullState Start() const {
+    FullState s0;
+    s0.nav.v_W = Eigen::Vector3d(v, 0.0, 0.0);
+    return s0;
+  }
+  // The last trajectory point at or before the gap and the first at or after it.
+  static std::pair<const TrajectoryPoint*, const TrajectoryPoint*> AroundGap(const std::vector<TrajectoryPoint>& traj) {
+    const TrajectoryPoint* before = nullptr;
+    const TrajectoryPoint* after = nullptr;
+    for (const TrajectoryPoint& p : traj) {
+      const double t = NsToSec(p.t_ns);
+      if (t <= t_a) before = &p;
+      if (t >= t_b && !after) after = &p;
+    }
+    return {before, after};
+  }
 };
 
 TEST(ImuMode, BridgedGapFollowsTheYawRatesCurve) {
   const LevelTurn turn;
-  Config c = ImuConfig();
-  c.noise.imu_sample_model = "instant";
-  c.noise.imu.gyro_noise_density *= 1e-3;
-  c.noise.imu.accel_noise_density *= 1e-3;
-  c.noise.imu.gyro_random_walk *= 1e-3;
-  c.noise.imu.accel_random_walk *= 1e-3;
-  Calibration calib;
-  const double t_a = 3.9, t_b = 5.5;  // the gap: samples at t_a and t_b, none between
-  Estimator est(c, calib);
-  FullState s0;
-  s0.nav.v_W = Eigen::Vector3d(turn.v, 0.0, 0.0);
-  est.SetInitialState(s0, true);
+  const double t_a = LevelTurn::t_a, t_b = LevelTurn::t_b;
+  const Config c = LevelTurn::EstimatorConfig();
+  Estimator est(c, Calibration());
+  est.SetInitialState(turn.Start(), true);
   for (int k = 0; k <= 100; ++k) {
     const double t = 0.1 * k;
-    if (t > t_a + 1e-6 && t < t_b - 1e-6) {
-      est.MarkFrameTime(SecToNs(t + 0.05));
-      continue;
-    }
-    est.AddImu(turn.Sample(t, c.noise.gravity));
+    if (!LevelTurn::InGap(t)) est.AddImu(turn.Sample(t, c.noise.gravity));
     est.MarkFrameTime(SecToNs(t + 0.05));
   }
   EXPECT_EQ(est.Stats().imu_gaps_bridged, 1);
   // The line's heading error over the gap, and the trajectory's.
-  const double line = 0.5 * (turn.Omega(t_a) + turn.Omega(t_b)) * (t_b - t_a) - (turn.Yaw(t_b) - turn.Yaw(t_a));
+  const double line = turn.LineError();
   const std::vector<TrajectoryPoint> traj = est.Trajectory();
-  const TrajectoryPoint* before = nullptr;
-  const TrajectoryPoint* after = nullptr;
-  for (const TrajectoryPoint& p : traj) {
-    const double t = NsToSec(p.t_ns);
-    if (t <= t_a) before = &p;
-    if (t >= t_b && !after) after = &p;
-  }
+  const auto [before, after] = LevelTurn::AroundGap(traj);
   ASSERT_TRUE(before && after);
   auto truth = [&](const TrajectoryPoint& p) { return turn.Pose(NsToSec(p.t_ns)); };
   const Eigen::Isometry3d G0 = truth(*before), E0 = before->T_W_B;
@@ -346,21 +357,13 @@ TEST(ImuMode, BridgedGapFollowsTheYawRatesCurve) {
 // Same turn and gap as BridgedGapFollowsTheYawRatesCurve.
 TEST(ImuMode, InvalidSampleAfterABridgedGap) {
   const LevelTurn turn;
-  Config c = ImuConfig();
-  c.noise.imu_sample_model = "instant";
-  c.noise.imu.gyro_noise_density *= 1e-3;  // told the samples are exact
-  c.noise.imu.accel_noise_density *= 1e-3;
-  c.noise.imu.gyro_random_walk *= 1e-3;
-  c.noise.imu.accel_random_walk *= 1e-3;
-  Calibration calib;
-  const double t_a = 3.9, t_b = 5.5;
-  Estimator est(c, calib);
-  FullState s0;
-  s0.nav.v_W = Eigen::Vector3d(turn.v, 0.0, 0.0);
-  est.SetInitialState(s0, true);
+  const double t_b = LevelTurn::t_b;
+  const Config c = LevelTurn::EstimatorConfig();
+  Estimator est(c, Calibration());
+  est.SetInitialState(turn.Start(), true);
   for (int k = 0; k <= 80; ++k) {
     const double t = 0.1 * k;
-    if (t > t_a + 1e-6 && t < t_b - 1e-6) continue;
+    if (LevelTurn::InGap(t)) continue;
     est.AddImu(turn.Sample(t, c.noise.gravity));
     if (std::abs(t - t_b) < 1e-6) {
       ImuSample bad = turn.Sample(t + 0.05, c.noise.gravity);
@@ -375,14 +378,9 @@ TEST(ImuMode, InvalidSampleAfterABridgedGap) {
   ASSERT_TRUE(est.Latest().valid);
   EXPECT_GT(NsToSec(est.Latest().t_ns), 7.9);
   // The heading change over the gap (frame before it to the first after it).
-  const double line = 0.5 * (turn.Omega(t_a) + turn.Omega(t_b)) * (t_b - t_a) - (turn.Yaw(t_b) - turn.Yaw(t_a));
+  const double line = turn.LineError();
   const std::vector<TrajectoryPoint> traj = est.Trajectory();
-  const TrajectoryPoint* before = nullptr;
-  const TrajectoryPoint* after = nullptr;
-  for (const TrajectoryPoint& p : traj) {
-    if (NsToSec(p.t_ns) <= t_a) before = &p;
-    if (NsToSec(p.t_ns) >= t_b && !after) after = &p;
-  }
+  const auto [before, after] = LevelTurn::AroundGap(traj);
   ASSERT_TRUE(before && after);
   auto yaw = [](const TrajectoryPoint& p) { return RpyFromRotation(p.T_W_B.linear()).z(); };
   const double err = WrapAngle(yaw(*after) - yaw(*before)) -

@@ -15,12 +15,13 @@ namespace {
 
 using avslam::cli::UsageError;
 
+// The non-empty items of a comma list.
 std::vector<std::string> SplitList(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);
   std::string x;
   while (std::getline(ss, x, ','))
-    if (!x.empty()) out.push_back(x.size() == 1 ? "0" + x : x);
+    if (!x.empty()) out.push_back(x);
   return out;
 }
 
@@ -31,13 +32,13 @@ int RunBenchCmd(const std::vector<std::string>& argv) {
                                 {"no-table2", false}, {"quiet", false}, {"imu-noise", true}, {"config", true}});
   args.RejectPositional();
   avslam::BenchOptions o = args.Has("quick") ? avslam::QuickBenchOptions() : avslam::BenchOptions();
-  if (args.Has("sequences")) o.sequences = SplitList(args.Get("sequences"));
+  if (args.Has("sequences")) {
+    o.sequences = SplitList(args.Get("sequences"));
+    for (std::string& q : o.sequences)
+      if (q.size() == 1) q = "0" + q;  // 4 = 04
+  }
   if (args.Has("runs")) {
-    o.runs.clear();
-    std::stringstream ss(args.Get("runs"));
-    std::string x;
-    while (std::getline(ss, x, ','))
-      if (!x.empty()) o.runs.push_back(x);
+    o.runs = SplitList(args.Get("runs"));
     // Every run the bench knows is in its default list.
     const std::vector<std::string> known = avslam::BenchOptions().runs;
     std::string names;

@@ -186,16 +186,12 @@ class EstimatorImpl {
       const double gap = DtSec(last_imu_.t_ns, s.t_ns);
       if (gap > ImuMaxGap() && last_imu_valid_ && Bridging() && gap <= cfg_.health.imu_bridge_max_gap_s) {
         pending_bridge_ = s;
-        bridge_kf_id_ = LastKf() ? LastKf()->id : -1;
+        bridge_kf_id_ = LastKfId();
         imu_health_.Good(s.t_ns, cfg_.health.recovery_hold_s, "imu: samples are back");
         stats_.total_time_s += Seconds(t0, Clock::now());
         return;
       } else if (gap > ImuMaxGap() || !last_imu_valid_) {
-        interval_clean_ = false;
-        if (gap > ImuMaxGap()) {
-          AVSLAM_LOG(kWarning) << "IMU gap of " << Fmt(gap, 3) << " s at t = " << Fmt(NsToSec(s.t_ns), 3);
-        }
-        imu_time_ = s.t_ns;
+        SkipToSample(s);
       } else {
         IntegrateTo(s.t_ns, &s);
         contiguous = true;
@@ -442,6 +438,7 @@ class EstimatorImpl {
     return keys;
   }
   GraphKeyframe* LastKf() { return graph_.keyframes.empty() ? nullptr : graph_.keyframes.back().get(); }
+  long LastKfId() const { return graph_.keyframes.empty() ? -1 : graph_.keyframes.back()->id; }
   size_t WindowSize() const { return graph_.keyframes.size() - win_begin_; }
 
   TrajectoryPoint Point(const FrameRecord& f) const {
@@ -542,7 +539,8 @@ class EstimatorImpl {
   }
 
   // How far the last sample is held towards t: not past ImuMaxGap() after it.
-  TimeNs HeldUntil(TimeNs t) const { return std::min(t, last_imu_.t_ns + SecToNs(ImuMaxGap())); }
+  TimeNs HeldUntil(TimeNs t) const { return HeldUntil(t, last_imu_.t_ns); }
+  TimeNs HeldUntil(TimeNs t, TimeNs sample_t) const { return std::min(t, sample_t + SecToNs(ImuMaxGap())); }
 
   // The bookkeeping of a sample that is in: it becomes the last, the IMU is
   // healthy, and in `imu` mode it may make a keyframe. `contiguous`: it was
@@ -571,16 +569,24 @@ class EstimatorImpl {
   // known (`after`, or null: an invalid sample or a gap came next). If the
   // mode or the keyframe changed meanwhile, the gap is not bridged.
   void FinishBridge(const ImuSample& end, const ImuSample* after) {
-    const long kf_id = LastKf() ? LastKf()->id : -1;
-    if (Bridging() && last_imu_valid_ && kf_id == bridge_kf_id_) {
+    if (Bridging() && last_imu_valid_ && LastKfId() == bridge_kf_id_) {
       BridgeGap(end, after);
     } else {
-      interval_clean_ = false;
-      AVSLAM_LOG(kWarning) << "IMU gap of " << Fmt(DtSec(last_imu_.t_ns, end.t_ns), 3) << " s at t = "
-                           << Fmt(NsToSec(end.t_ns), 3);
-      imu_time_ = end.t_ns;
+      SkipToSample(end);
     }
     AcceptImu(end, false);
+  }
+
+  // The interval up to sample s is not integrated (a gap that is not
+  // bridged, or the sample after an invalid one): the open interval is no
+  // longer clean, and integration resumes at s.
+  void SkipToSample(const ImuSample& s) {
+    interval_clean_ = false;
+    const double gap = DtSec(last_imu_.t_ns, s.t_ns);
+    if (gap > ImuMaxGap()) {
+      AVSLAM_LOG(kWarning) << "IMU gap of " << Fmt(gap, 3) << " s at t = " << Fmt(NsToSec(s.t_ns), 3);
+    }
+    imu_time_ = s.t_ns;
   }
 
   // An IMU gap in `imu` mode (health.imu_bridge_max_gap_s) up to `next`,
@@ -646,7 +652,7 @@ class EstimatorImpl {
     }
     for (; pim_open_ && frame != frames_.end(); ) {
       ImuPreintegration to_frame = *pim_open_;
-      to_frame.Integrate(next.gyro, next.accel, DtSec(next.t_ns, std::min(frame->t_ns, next.t_ns + SecToNs(ImuMaxGap()))));
+      to_frame.Integrate(next.gyro, next.accel, DtSec(next.t_ns, HeldUntil(frame->t_ns, next.t_ns)));
       repredict(to_frame);
     }
     imu_time_ = next.t_ns;
