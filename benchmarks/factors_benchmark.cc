@@ -21,6 +21,7 @@
 #include "avslam/factors/imu_factor_autodiff.h"
 #include "avslam/factors/imu_preintegration.h"
 #include "avslam/factors/lidar_depth_prior_factor.h"
+#include "avslam/factors/lidar_target_depth_factor.h"
 #include "avslam/factors/nonholonomic_factor.h"
 #include "avslam/factors/prior_factors.h"
 #include "avslam/factors/reprojection_factor.h"
@@ -258,10 +259,25 @@ void BM_Reprojection_Analytic(benchmark::State& state) {
   ReprojectionParams(&fx);
   fx.Run(state);
 }
+void BM_LidarTargetDepth_Analytic(benchmark::State& state) {
+  EvalFixture fx;
+  fx.cost = std::make_unique<avslam::AnalyticLidarTargetDepthFactor>(Eigen::Vector2d(650, 170), BenchCalib(), 19.0,
+                                                                     0.15);
+  ReprojectionParams(&fx);
+  fx.Run(state);
+}
+void BM_LidarTargetDepth_AutoDiff(benchmark::State& state) {
+  EvalFixture fx;
+  fx.cost.reset(avslam::LidarTargetDepthFactor::Create({650, 170}, BenchCalib(), 19.0, 0.15));
+  ReprojectionParams(&fx);
+  fx.Run(state);
+}
 BENCHMARK(BM_Reprojection_Analytic);
 BENCHMARK(BM_Reprojection_AutoDiff);
 BENCHMARK(BM_StereoReprojection_AutoDiff);
 BENCHMARK(BM_SameFrameStereo_AutoDiff);
+BENCHMARK(BM_LidarTargetDepth_Analytic);
+BENCHMARK(BM_LidarTargetDepth_AutoDiff);
 
 void BM_NonHolonomic_AutoDiff(benchmark::State& state) {
   EvalFixture fx;

@@ -71,56 +71,80 @@ bool AnalyticReprojectionFactor::TangentSpaceOf(int block, const ceres::Manifold
 
 bool AnalyticReprojectionFactor::Compute(double const* const* parameters, double* residuals, double** jacobians,
                                          bool tangent) const {
-  using Eigen::Matrix3d;
-  using Eigen::Vector3d;
-  const double rho = parameters[2][0];
-  if (!(rho >= 0.0)) return false;
-  const Eigen::Quaterniond q_h = Eigen::Map<const Eigen::Quaterniond>(parameters[0]).normalized();
-  const Eigen::Quaterniond q_t = Eigen::Map<const Eigen::Quaterniond>(parameters[1]).normalized();
-  const Eigen::Map<const Vector3d> p_h(parameters[0] + 4), p_t(parameters[1] + 4);
-  const Matrix3d R_h = q_h.toRotationMatrix(), R_tT = q_t.toRotationMatrix().transpose();
-  const Vector3d q_Bh = R_B_C_ * f_host_ + rho * t_B_C_;
-  const Vector3d q_W = R_h * q_Bh + rho * p_h;
-  const Vector3d q_Bt = R_tT * (q_W - rho * p_t);
-  const Vector3d q = R_B_C_.transpose() * (q_Bt - rho * t_B_C_);
-  if (!(q.z() > 1e-6)) return false;
+  if (!(parameters[2][0] >= 0.0)) return false;
+  const internal::HostTargetPoint h = internal::HostToTarget(f_host_, R_B_C_, t_B_C_, parameters);
+  if (!(h.q.z() > 1e-6)) return false;
   Eigen::Vector2d uv;
   Eigen::Matrix<double, 2, 3> Jpi;
-  if (!camera_.Project(q, &uv, jacobians ? &Jpi : nullptr)) return false;
+  if (!camera_.Project(h.q, &uv, jacobians ? &Jpi : nullptr)) return false;
   residuals[0] = (uv.x() - uv_target_.x()) * inv_sigma_;
   residuals[1] = (uv.y() - uv_target_.y()) * inv_sigma_;
   if (!jacobians) return true;
-  const Eigen::Matrix<double, 2, 3> A = inv_sigma_ * Jpi * R_B_C_.transpose();  // d r / d q_Bt
-  const Eigen::Matrix<double, 2, 3> AR = A * R_tT;                             // d r / d q_W
+  const Eigen::Matrix<double, 2, 3, Eigen::RowMajor> A = inv_sigma_ * Jpi;  // d r / d q
+  internal::WriteHostTargetJacobians<2>(h, R_B_C_, A, tangent, jacobians);
+  return true;
+}
+
+namespace internal {
+
+HostTargetPoint HostToTarget(const Eigen::Vector3d& f_host, const Eigen::Matrix3d& R_B_C,
+                             const Eigen::Vector3d& t_B_C, double const* const* parameters) {
+  using Eigen::Vector3d;
+  HostTargetPoint h;
+  h.rho = parameters[2][0];
+  h.q_h = Eigen::Map<const Eigen::Quaterniond>(parameters[0]).normalized();
+  h.q_t = Eigen::Map<const Eigen::Quaterniond>(parameters[1]).normalized();
+  const Eigen::Map<const Vector3d> p_h(parameters[0] + 4), p_t(parameters[1] + 4);
+  h.R_h = h.q_h.toRotationMatrix();
+  const Eigen::Matrix3d R_tT = h.q_t.toRotationMatrix().transpose();
+  h.q_Bh = R_B_C * f_host + h.rho * t_B_C;
+  const Vector3d q_W = h.R_h * h.q_Bh + h.rho * p_h;
+  h.q_Bt = R_tT * (q_W - h.rho * p_t);
+  h.q = R_B_C.transpose() * (h.q_Bt - h.rho * t_B_C);
+  h.R_C_Bt = R_B_C.transpose() * R_tT;
+  h.d_rho = h.R_C_Bt * (h.R_h * t_B_C + p_h - p_t) - R_B_C.transpose() * t_B_C;
+  return h;
+}
+
+template <int N>
+void WriteHostTargetJacobians(const HostTargetPoint& h, const Eigen::Matrix3d& R_B_C,
+                              const Eigen::Matrix<double, N, 3, Eigen::RowMajor>& A, bool tangent,
+                              double** jacobians) {
+  using MN3 = Eigen::Matrix<double, N, 3, Eigen::RowMajor>;
+  const MN3 AR = A * h.R_C_Bt;  // d r / d q_W
   auto rotation_ambient = [](const Eigen::Quaterniond& qq) {
-    double x[7] = {qq.x(), qq.y(), qq.z(), qq.w(), 0.0, 0.0, 0.0};
+    const double x[7] = {qq.x(), qq.y(), qq.z(), qq.w(), 0.0, 0.0, 0.0};
     Eigen::Matrix<double, 6, 7, Eigen::RowMajor> M;
     PoseManifold().MinusJacobian(x, M.data());
     return Eigen::Matrix<double, 3, 4>(M.topLeftCorner<3, 4>());
   };
   // Pose block: rotation columns d r / d theta (lifted to the quaternion for
   // Ceres), then the translation columns.
-  auto pose_block = [&](double* out, const Eigen::Matrix<double, 2, 3>& d_theta, const Eigen::Quaterniond& qq,
-                        const Eigen::Matrix<double, 2, 3>& d_p) {
+  auto pose_block = [&](double* out, const MN3& d_theta, const Eigen::Quaterniond& qq, const MN3& d_p) {
     if (tangent) {
-      Eigen::Map<Eigen::Matrix<double, 2, 6, Eigen::RowMajor>> J(out);
-      J.leftCols<3>() = d_theta;
-      J.rightCols<3>() = d_p;
+      Eigen::Map<Eigen::Matrix<double, N, 6, Eigen::RowMajor>> J(out);
+      J.template leftCols<3>() = d_theta;
+      J.template rightCols<3>() = d_p;
     } else {
-      Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(out);
-      J.leftCols<4>() = d_theta * rotation_ambient(qq);
-      J.rightCols<3>() = d_p;
+      Eigen::Map<Eigen::Matrix<double, N, 7, Eigen::RowMajor>> J(out);
+      J.template leftCols<4>() = d_theta * rotation_ambient(qq);
+      J.template rightCols<3>() = d_p;
     }
   };
-  if (jacobians[0]) pose_block(jacobians[0], -AR * R_h * Hat(q_Bh), q_h, rho * AR);
-  if (jacobians[1]) pose_block(jacobians[1], A * Hat(q_Bt), q_t, -rho * AR);
+  if (jacobians[0]) pose_block(jacobians[0], -AR * h.R_h * Hat(h.q_Bh), h.q_h, h.rho * AR);
+  if (jacobians[1]) pose_block(jacobians[1], A * R_B_C.transpose() * Hat(h.q_Bt), h.q_t, -h.rho * AR);
   if (jacobians[2]) {
-    const Eigen::Vector2d d = AR * (R_h * t_B_C_ + p_h - p_t) - A * t_B_C_;
-    jacobians[2][0] = d.x();
-    jacobians[2][1] = d.y();
+    Eigen::Map<Eigen::Matrix<double, N, 1>> d(jacobians[2]);
+    d = A * h.d_rho;
   }
-  return true;
 }
+
+template void WriteHostTargetJacobians<1>(const HostTargetPoint&, const Eigen::Matrix3d&,
+                                          const Eigen::Matrix<double, 1, 3, Eigen::RowMajor>&, bool, double**);
+template void WriteHostTargetJacobians<2>(const HostTargetPoint&, const Eigen::Matrix3d&,
+                                          const Eigen::Matrix<double, 2, 3, Eigen::RowMajor>&, bool, double**);
+
+}  // namespace internal
 
 StereoReprojectionFactor::StereoReprojectionFactor(const Eigen::Vector2d& uv_host,
                                                    const Eigen::Vector2d& uv_target_left,

@@ -29,7 +29,7 @@ bool IsValidModeName(const std::string& mode) { return OneOf(mode, {"imu", "rgbd
 #define AVSLAM_WINDOW_FIELDS(X)                                                                          \
   X(size) X(keyframe_parallax_px) X(keyframe_min_interval_s) X(keyframe_max_interval_s)                  \
       X(keyframe_min_tracked) X(max_landmarks) X(min_observations) X(min_landmark_depth_m)               \
-          X(max_landmark_depth_m) X(imu_mode_keyframe_interval_s) X(keep_history)
+          X(max_landmark_depth_m) X(imu_mode_keyframe_interval_s) X(keep_history) X(lidar_depth_every_keyframe)
 #define AVSLAM_LOSS_FIELDS(X) X(reprojection) X(reprojection_scale) X(depth) X(depth_scale) X(chi2_gate)
 #define AVSLAM_NOISE_FIELDS(X)                                                                             \
   X(pixel_sigma) X(depth_sigma_m) X(depth_sigma_relative) X(nonholonomic_lateral_sigma)                    \

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "avslam/factors/lidar_depth_prior_factor.h"
+#include "avslam/factors/lidar_target_depth_factor.h"
 #include "avslam/factors/nonholonomic_factor.h"
 #include "avslam/factors/prior_factors.h"
 #include "avslam/factors/reprojection_factor.h"
@@ -25,6 +26,11 @@ ceres::CostFunction* MakeReprojectionCost(const Eigen::Vector2d& uv_host, const 
 
 ceres::CostFunction* MakeHostDepthCost(double depth_m, double sigma_m) {
   return new LidarDepthPriorFactor(depth_m, sigma_m);
+}
+
+ceres::CostFunction* MakeTargetDepthCost(const Eigen::Vector2d& uv_host, const Calibration& calib, double depth_m,
+                                         double sigma_m) {
+  return new AnalyticLidarTargetDepthFactor(uv_host, calib, depth_m, sigma_m);
 }
 
 namespace {

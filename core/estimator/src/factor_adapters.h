@@ -18,6 +18,9 @@ ceres::CostFunction* MakeReprojectionCost(const Eigen::Vector2d& uv_host, const 
                                           const Calibration& calib, const NoiseConfig& noise);
 /// Blocks (inverse depth 1): (1/rho - depth) / sigma.
 ceres::CostFunction* MakeHostDepthCost(double depth_m, double sigma_m);
+/// The Lidar depth of a landmark in a target keyframe (AnalyticLidarTargetDepthFactor).
+ceres::CostFunction* MakeTargetDepthCost(const Eigen::Vector2d& uv_host, const Calibration& calib, double depth_m,
+                                         double sigma_m);
 /// Undistorted normalised bearing (x_n, y_n, 1) of a measured pixel.
 Eigen::Vector3d BearingOfPixel(const PinholeCamera& camera, const Eigen::Vector2d& uv);
 /// Blocks (pose 7, velocity 3): lateral and vertical vehicle-frame velocity

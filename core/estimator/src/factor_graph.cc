@@ -3,6 +3,7 @@
 #include <ceres/loss_function.h>
 
 #include <algorithm>
+#include <memory>
 
 #include "avslam/core/error.h"
 #include "avslam/core/lie.h"
@@ -295,6 +296,19 @@ BuildResult BuildProblem(FactorGraph& graph, const Config& config, const Calibra
           &lm->inv_depth);
       out.reprojections.push_back({id, lm->key, fid, kf->id});
       ++out.reprojection_residuals;
+      if (!config.window.lidar_depth_every_keyframe) continue;
+      auto td = kf->depths.find(fid);
+      if (td == kf->depths.end()) continue;
+      // Not at a point behind the target camera: a residual that cannot be
+      // evaluated at the start stops Ceres before its first step.
+      std::unique_ptr<ceres::CostFunction> cost(
+          MakeTargetDepthCost(lm->uv_host, calib, td->second.first, td->second.second));
+      const double* blocks[] = {host->pose.data(), kf->pose.data(), &lm->inv_depth};
+      double r = 0.0;
+      if (!cost->Evaluate(blocks, &r, nullptr)) continue;
+      problem->AddResidualBlock(cost.release(), depth_loss.Get(), host->pose.data(), kf->pose.data(),
+                                &lm->inv_depth);
+      ++out.depth_residuals;
     }
     if (targets.empty()) continue;
     ++out.landmarks;

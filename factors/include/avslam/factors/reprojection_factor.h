@@ -86,6 +86,32 @@ Eigen::Matrix<T, 3, 1> HostToTarget(const Eigen::Vector3d& f_host, const Eigen::
 /// Normalised host bearing f = (x_n, y_n, 1) of a (distorted) pixel.
 Eigen::Vector3d HostBearing(const PinholeCamera& camera, const Eigen::Vector2d& uv_host);
 
+namespace internal {
+/// The homogeneous target point q_Ct of blocks (pose_host, pose_target,
+/// inverse_depth) and the pieces of its Jacobians (the file comment's
+/// formulas): what the analytic factors on a host-anchored landmark
+/// (AnalyticReprojectionFactor, AnalyticLidarTargetDepthFactor) share.
+struct HostTargetPoint {
+  Eigen::Vector3d q;            ///< q_Ct
+  Eigen::Quaterniond q_h, q_t;  ///< the normalised pose rotations
+  Eigen::Matrix3d R_h;          ///< R_W_Bh
+  Eigen::Matrix3d R_C_Bt;       ///< R_C_B R_W_Bt^T = d q / d q_W
+  Eigen::Vector3d q_Bh, q_Bt;
+  Eigen::Vector3d d_rho;        ///< d q / d rho
+  double rho = 0.0;
+};
+HostTargetPoint HostToTarget(const Eigen::Vector3d& f_host, const Eigen::Matrix3d& R_B_C,
+                             const Eigen::Vector3d& t_B_C, double const* const* parameters);
+/// Given A = d r / d q (N x 3, row major), writes the residuals' Jacobians
+/// of blocks 0 and 1 (N x 7 ambient, rotation columns lifted to the
+/// quaternion with PoseManifold::MinusJacobian, or N x 6 tangent) and
+/// A d q / d rho into block 2 (N x 1), for the blocks requested. N = 1, 2.
+template <int N>
+void WriteHostTargetJacobians(const HostTargetPoint& h, const Eigen::Matrix3d& R_B_C,
+                              const Eigen::Matrix<double, N, 3, Eigen::RowMajor>& A, bool tangent,
+                              double** jacobians);
+}  // namespace internal
+
 /// Mono reprojection into a target keyframe (see file comment). 2 residuals.
 class ReprojectionFactor {
  public:

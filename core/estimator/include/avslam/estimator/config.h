@@ -55,6 +55,9 @@ struct WindowConfig {
   double min_landmark_depth_m = 0.5;
   double max_landmark_depth_m = 200.0;
   double imu_mode_keyframe_interval_s = 0.1;  ///< keyframe period in `imu` mode
+  /// A landmark's Lidar depth in every keyframe that sees it
+  /// (LidarTargetDepthFactor), not only in its host (LidarDepthPriorFactor).
+  bool lidar_depth_every_keyframe = true;
   /// Keep every marginalised keyframe and landmark for Estimator::SmoothBatch().
   /// Off: they are dropped once they leave the window, so memory does not grow
   /// with the length of the run (docs/reliability.md).
