@@ -18,11 +18,7 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 using Sim = test::TrajectorySim;
 
-void PoseBlock(const Eigen::Isometry3d& T, double* b) {
-  const Eigen::Quaterniond q(T.linear());
-  b[0] = q.x(), b[1] = q.y(), b[2] = q.z(), b[3] = q.w();
-  for (int i = 0; i < 3; ++i) b[4 + i] = T.translation()[i];
-}
+using test::PoseBlock;
 
 Calibration MakeCalib() {
   Calibration c;

@@ -9,6 +9,7 @@
 #include "avslam/core/lie.h"
 #include "avslam/core/manifold.h"
 #include "support/factor_check.h"
+#include "support/trajectory_sim.h"
 
 namespace avslam {
 namespace {
@@ -16,11 +17,7 @@ namespace {
 using Eigen::Vector3d;
 const PoseManifold kPose;
 
-void PoseBlock(const Eigen::Isometry3d& T, double* b) {
-  const Eigen::Quaterniond q(T.linear());
-  b[0] = q.x(), b[1] = q.y(), b[2] = q.z(), b[3] = q.w();
-  for (int i = 0; i < 3; ++i) b[4 + i] = T.translation()[i];
-}
+using test::PoseBlock;
 
 TEST(PosePrior, ResidualIsWhitenedTangentError) {
   const Eigen::Isometry3d T0 = MakePose(ExpSO3(Vector3d(0.3, -0.2, 2.0)), Vector3d(1, 2, 3));

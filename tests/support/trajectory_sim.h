@@ -21,6 +21,13 @@
 
 namespace avslam::test {
 
+/// A pose T as the [qx qy qz qw px py pz] block of PoseManifold.
+inline void PoseBlock(const Eigen::Isometry3d& T, double* b) {
+  const Eigen::Quaterniond q(T.linear());
+  b[0] = q.x(), b[1] = q.y(), b[2] = q.z(), b[3] = q.w();
+  for (int i = 0; i < 3; ++i) b[4 + i] = T.translation()[i];
+}
+
 /// Analytic trajectory; see the file comment.
 class TrajectorySim {
  public:

@@ -133,18 +133,26 @@ TEST(RunPipeline, RecordingsSampleModelWithTheConfigsNoise) {
   EXPECT_THROW(RunOnInput(in, ro), Error);  // validated like a config
 }
 
-// A semi-real recording of KITTI sequence `seq` (its real OXTS IMU, camera
-// and Lidar simulated, 1 px noise, 2 % outliers); `poses` is the path of its
-// poses file (the data folder is taken from it).
-sim::SimOptions RealImuSequence(const std::string& seq, const std::string& poses, double duration_s) {
+// A simulated recording along KITTI sequence `seq` as the bench makes it
+// (oxts IMU, 1 px noise, 2 % outliers; duration 0 = whole); `poses` is the
+// path of its poses file (the data folder is taken from it).
+sim::SimOptions SimulatedSequence(const std::string& seq, const std::string& poses, double duration_s = 0.0) {
   sim::SimOptions so;
   so.source = sim::SimOptions::Source::kSequence;
   so.sequence = seq;
   so.duration_s = duration_s;
-  so.imu = sim::ImuGrade::kReal;
   so.pixel_noise_px = 1.0;
   so.outlier_fraction = 0.02;
   so.data_dir = poses.substr(0, poses.size() - std::string("/kitti_odometry/poses/" + seq + ".txt").size());
+  return so;
+}
+
+// A semi-real recording of KITTI sequence `seq` (its real OXTS IMU, camera
+// and Lidar simulated, 1 px noise, 2 % outliers); `poses` is the path of its
+// poses file (the data folder is taken from it).
+sim::SimOptions RealImuSequence(const std::string& seq, const std::string& poses, double duration_s) {
+  sim::SimOptions so = SimulatedSequence(seq, poses, duration_s);
+  so.imu = sim::ImuGrade::kReal;
   return so;
 }
 
@@ -280,14 +288,7 @@ TEST(RunPipeline, ImuModeBridgesAGapWhileFramesArrive) {
 // against 1.6 deg in vi mode) and the divergence monitor fired 170 times.
 TEST(RunPipeline, AutoModeStartingInImuModeMatchesVi) {
   AVSLAM_REQUIRE_DATA(poses, "kitti_odometry/poses/08.txt");
-  sim::SimOptions so;
-  so.source = sim::SimOptions::Source::kSequence;
-  so.sequence = "08";
-  so.duration_s = 30.0;
-  so.pixel_noise_px = 1.0;
-  so.outlier_fraction = 0.02;
-  so.data_dir = poses.substr(0, poses.size() - std::string("/kitti_odometry/poses/08.txt").size());
-  const sim::SimRecording rec = sim::SimulateRecording(so);
+  const sim::SimRecording rec = sim::SimulateRecording(SimulatedSequence("08", poses, 30.0));
   const RunInput in = InputFromSimulation(rec, DepthSource::kLidar);
   RunOptions ro;
   ro.config.mode = "vi";
@@ -326,13 +327,7 @@ TEST(RunPipeline, AutoModeStartingInImuModeMatchesVi) {
 // after 2.5 s of vi. Measured 0.05 % with, 0.19 % without.
 TEST(RunPipeline, LidarDepthInEveryKeyframeSharpensVi) {
   AVSLAM_REQUIRE_DATA(poses, "kitti_odometry/poses/04.txt");
-  sim::SimOptions so;
-  so.source = sim::SimOptions::Source::kSequence;
-  so.sequence = "04";
-  so.pixel_noise_px = 1.0;
-  so.outlier_fraction = 0.02;
-  so.data_dir = poses.substr(0, poses.size() - std::string("/kitti_odometry/poses/04.txt").size());
-  const sim::SimRecording rec = sim::SimulateRecording(so);
+  const sim::SimRecording rec = sim::SimulateRecording(SimulatedSequence("04", poses));
   const RunInput in = InputFromSimulation(rec, DepthSource::kLidar);
   RunOptions ro;
   ro.config.mode = "vi";
