@@ -7,15 +7,20 @@
 
 namespace avslam {
 
-LidarDepthPriorFactor::LidarDepthPriorFactor(double depth_m, double sigma_m) : depth_m_(depth_m) {
+namespace internal {
+double CheckedDepthInvSigma(const char* who, double depth_m, double sigma_m) {
   if (!(depth_m > 0.0) || !std::isfinite(depth_m)) {
-    throw ConfigError("LidarDepthPriorFactor: depth_m = " + std::to_string(depth_m) + "; must be > 0");
+    throw ConfigError(std::string(who) + ": depth_m = " + std::to_string(depth_m) + "; must be > 0");
   }
   if (!(sigma_m > 0.0) || !std::isfinite(sigma_m)) {
-    throw ConfigError("LidarDepthPriorFactor: sigma_m = " + std::to_string(sigma_m) + "; must be > 0");
+    throw ConfigError(std::string(who) + ": sigma_m = " + std::to_string(sigma_m) + "; must be > 0");
   }
-  inv_sigma_ = 1.0 / sigma_m;
+  return 1.0 / sigma_m;
 }
+}  // namespace internal
+
+LidarDepthPriorFactor::LidarDepthPriorFactor(double depth_m, double sigma_m)
+    : depth_m_(depth_m), inv_sigma_(internal::CheckedDepthInvSigma("LidarDepthPriorFactor", depth_m, sigma_m)) {}
 
 bool LidarDepthPriorFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
   const double rho = parameters[0][0];

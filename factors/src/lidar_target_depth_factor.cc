@@ -1,32 +1,15 @@
 #include "avslam/factors/lidar_target_depth_factor.h"
 
-#include <cmath>
-#include <string>
-
-#include "avslam/core/error.h"
 #include "avslam/core/manifold.h"
 
 namespace avslam {
-
-namespace {
-// 1 / sigma_m after checking both arguments.
-double CheckedInvSigma(const char* who, double depth_m, double sigma_m) {
-  if (!(depth_m > 0.0) || !std::isfinite(depth_m)) {
-    throw ConfigError(std::string(who) + ": depth_m = " + std::to_string(depth_m) + "; must be > 0");
-  }
-  if (!(sigma_m > 0.0) || !std::isfinite(sigma_m)) {
-    throw ConfigError(std::string(who) + ": sigma_m = " + std::to_string(sigma_m) + "; must be > 0");
-  }
-  return 1.0 / sigma_m;
-}
-}  // namespace
 
 LidarTargetDepthFactor::LidarTargetDepthFactor(const Eigen::Vector2d& uv_host, const Calibration& calib,
                                                double depth_m, double sigma_m)
     : f_host_(HostBearing(calib.camera, uv_host)),
       T_B_C_(calib.T_B_C),
       depth_m_(depth_m),
-      inv_sigma_(CheckedInvSigma("LidarTargetDepthFactor", depth_m, sigma_m)) {}
+      inv_sigma_(internal::CheckedDepthInvSigma("LidarTargetDepthFactor", depth_m, sigma_m)) {}
 
 ceres::CostFunction* LidarTargetDepthFactor::Create(const Eigen::Vector2d& uv_host, const Calibration& calib,
                                                     double depth_m, double sigma_m) {
@@ -41,7 +24,7 @@ AnalyticLidarTargetDepthFactor::AnalyticLidarTargetDepthFactor(const Eigen::Vect
       R_B_C_(calib.T_B_C.linear()),
       t_B_C_(calib.T_B_C.translation()),
       depth_m_(depth_m),
-      inv_sigma_(CheckedInvSigma("AnalyticLidarTargetDepthFactor", depth_m, sigma_m)) {}
+      inv_sigma_(internal::CheckedDepthInvSigma("AnalyticLidarTargetDepthFactor", depth_m, sigma_m)) {}
 
 bool AnalyticLidarTargetDepthFactor::Evaluate(double const* const* parameters, double* residuals,
                                               double** jacobians) const {

@@ -39,17 +39,14 @@ TEST(LidarTargetDepth, ResidualOnSimulatedLandmarks) {
   std::mt19937 rng(4);
   const auto lms = sim.MakeLandmarks(200, 0.0, 6.0, &rng);
   const double th = 2.0, tt = 2.7;
-  const auto host = sim.Observe(th, calib.T_B_C, calib.camera, lms, 1.0);
-  const Eigen::Isometry3d T_Ct_W = (sim.State(tt).T_W_B() * calib.T_B_C).inverse();
-  double ph[7], pt[7];
-  PoseBlock(sim.State(th).T_W_B(), ph);
-  PoseBlock(sim.State(tt).T_W_B(), pt);
+  const test::TwoViews v = test::MakeTwoViews(sim, calib.T_B_C, calib.camera, lms, th, tt);
+  const Eigen::Isometry3d& T_Ct_W = v.T_Ct_W;
   int n = 0;
-  for (const auto& o : host) {
+  for (const auto& o : v.host) {
     const Vector3d p_Ct = T_Ct_W * lms[o.landmark_id];
     if (p_Ct.z() < 1.0) continue;
     double rho = 1.0 / o.p_C.z();
-    double const* p[] = {ph, pt, &rho};
+    double const* p[] = {v.pose_host, v.pose_target, &rho};
     double r = 1.0;
     std::unique_ptr<ceres::CostFunction> f(LidarTargetDepthFactor::Create(o.uv, calib, p_Ct.z(), 0.25));
     ASSERT_TRUE(f->Evaluate(p, &r, nullptr));

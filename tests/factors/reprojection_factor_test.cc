@@ -64,14 +64,12 @@ TEST(Reprojection, ResidualsZeroOnSimulatedData) {
   const auto lms = sim.MakeLandmarks(300, 0.0, 6.0, &rng);
   for (bool dist : {false, true}) {
     const Calibration calib = MakeCalib(dist);
-    const double th = 2.0, tt = 2.6;
-    const auto host = sim.Observe(th, calib.T_B_C, calib.camera, lms, 1.0);
-    const Eigen::Isometry3d T_Ct_W = (sim.State(tt).T_W_B() * calib.T_B_C).inverse();
-    double ph[7], pt[7];
-    PoseBlock(sim.State(th).T_W_B(), ph);
-    PoseBlock(sim.State(tt).T_W_B(), pt);
+    test::TwoViews v = test::MakeTwoViews(sim, calib.T_B_C, calib.camera, lms, 2.0, 2.6);
+    const Eigen::Isometry3d& T_Ct_W = v.T_Ct_W;
+    double* ph = v.pose_host;
+    double* pt = v.pose_target;
     int n = 0;
-    for (const auto& o : host) {
+    for (const auto& o : v.host) {
       const Vector3d p_Ct = T_Ct_W * lms[o.landmark_id];
       if (p_Ct.z() < 1.0) continue;
       const Vector2d uv_t = Project(calib.camera, p_Ct);

@@ -145,4 +145,14 @@ std::vector<TrajectorySim::Observation> TrajectorySim::Observe(double t, const E
   return out;
 }
 
+TwoViews MakeTwoViews(const TrajectorySim& sim, const Eigen::Isometry3d& T_B_C, const PinholeCamera& camera,
+                      const std::vector<Eigen::Vector3d>& landmarks, double th, double tt) {
+  TwoViews v;
+  v.host = sim.Observe(th, T_B_C, camera, landmarks, 1.0);
+  v.T_Ct_W = (sim.State(tt).T_W_B() * T_B_C).inverse();
+  PoseBlock(sim.State(th).T_W_B(), v.pose_host);
+  PoseBlock(sim.State(tt).T_W_B(), v.pose_target);
+  return v;
+}
+
 }  // namespace avslam::test

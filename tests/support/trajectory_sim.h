@@ -84,4 +84,16 @@ class TrajectorySim {
   double gravity_;
 };
 
+/// A host and a target view of the same landmarks, for the tests of factors
+/// on a host-anchored landmark: the host camera's observations at th (min
+/// depth 1 m), the target camera's T_Ct_W at tt, and both body poses as
+/// PoseManifold blocks.
+struct TwoViews {
+  std::vector<TrajectorySim::Observation> host;
+  Eigen::Isometry3d T_Ct_W = Eigen::Isometry3d::Identity();
+  double pose_host[7], pose_target[7];
+};
+TwoViews MakeTwoViews(const TrajectorySim& sim, const Eigen::Isometry3d& T_B_C, const PinholeCamera& camera,
+                      const std::vector<Eigen::Vector3d>& landmarks, double th, double tt);
+
 }  // namespace avslam::test

@@ -22,6 +22,13 @@
 
 namespace avslam {
 
+namespace internal {
+/// 1 / sigma_m of a Lidar depth measurement; throws ConfigError naming `who`
+/// if depth_m <= 0 or sigma_m <= 0 (or either is not finite). Shared by the
+/// Lidar depth factors (host and target keyframe).
+double CheckedDepthInvSigma(const char* who, double depth_m, double sigma_m);
+}  // namespace internal
+
 /// Analytic 1-D Lidar depth prior (see file comment).
 class LidarDepthPriorFactor final : public ceres::SizedCostFunction<1, 1> {
  public:

@@ -37,6 +37,7 @@
 
 #include "avslam/core/calibration.h"
 #include "avslam/core/tangent_cost_function.h"
+#include "avslam/factors/lidar_depth_prior_factor.h"
 #include "avslam/factors/reprojection_factor.h"
 
 namespace avslam {
